@@ -1,0 +1,36 @@
+# Two commands do all the set-up on a fresh machine (Python >= 3.10 with venv):
+#   make leaderboard   runs the main job
+#   make test          runs the test suite
+# Both create .venv on first use. TORCH pins the CPU wheel this project is tested with.
+PYTHON ?= python3
+VENV   ?= .venv
+TORCH  ?= torch==2.13.0
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: install test leaderboard lint bench clean
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet "$(TORCH)"
+	$(PY) -m pip install --quiet -e ".[all,dev]"
+	touch $(STAMP)
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+leaderboard: $(STAMP)
+	$(VENV)/bin/ocp-envs leaderboard
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+
+bench: $(STAMP)
+	$(PY) benchmarks/env_step.py
+
+clean:
+	rm -rf $(VENV) *.egg-info .pytest_cache .ruff_cache

@@ -1,0 +1,1 @@
+"""Evaluation of controllers on the envs' fixed evaluation seeds, and the reports built on it."""

@@ -1,0 +1,115 @@
+"""Run a controller on an env's evaluation seeds and score it from ``info``, never from rewards.
+
+Each episode's objective is ``info["objective"]`` at the end (the true task objective); the
+constraint violation is the largest positive ``g`` seen in ``info["constraints"]`` (path
+constraints every step, terminal ones at the final step).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import gymnasium as gym
+import numpy as np
+from scipy import stats
+
+import ocp_envs  # noqa: F401  (registers the envs)
+
+EVAL_SEEDS: tuple[int, ...] = tuple(range(1000, 1010))
+"""The fixed evaluation seeds (10 episodes)."""
+
+
+class Policy(Protocol):
+    name: str
+
+    def reset(self, seed: int | None = None) -> None: ...
+
+    def predict(self, obs: np.ndarray, state: Any = None, **kw: Any) -> tuple[np.ndarray, Any]: ...
+
+
+@dataclass(frozen=True)
+class Episode:
+    """What one episode scored."""
+
+    seed: int
+    objective: float
+    episode_return: float
+    max_violation: float
+    steps: int
+    seconds_per_step: float
+
+
+@dataclass(frozen=True)
+class Summary:
+    """Mean objective with a 95 % t-interval over episodes, and the worst violation."""
+
+    policy: str
+    env_id: str
+    episodes: tuple[Episode, ...]
+
+    @property
+    def objectives(self) -> np.ndarray:
+        return np.array([e.objective for e in self.episodes])
+
+    @property
+    def mean(self) -> float:
+        return float(self.objectives.mean())
+
+    @property
+    def ci95(self) -> float:
+        """Half-width of the 95 % t-interval of the mean (0 for a single or constant sample)."""
+        j = self.objectives
+        if j.size < 2 or np.all(j == j[0]):
+            return 0.0
+        return float(stats.t.ppf(0.975, j.size - 1) * j.std(ddof=1) / math.sqrt(j.size))
+
+    @property
+    def max_violation(self) -> float:
+        return max(e.max_violation for e in self.episodes)
+
+
+def violation(constraints: dict[str, float], final: bool) -> float:
+    """Largest violation ``max(0, g)``; terminal constraints count only when ``final``."""
+    return max(
+        (v for k, v in constraints.items() if final or not k.startswith("terminal:")),
+        default=0.0,
+    )
+
+
+def run_episode(env: gym.Env, policy: Policy, seed: int) -> Episode:
+    """One episode from ``reset(seed=seed)`` to its end."""
+    policy.reset(seed)
+    obs, info = env.reset(seed=seed)
+    worst = max(0.0, violation(info["constraints"], final=False))
+    total, steps, busy = 0.0, 0, 0.0
+    done = False
+    while not done:
+        t0 = time.perf_counter()
+        action, _ = policy.predict(obs, deterministic=True)
+        busy += time.perf_counter() - t0
+        obs, reward, terminated, truncated, info = env.step(action)
+        total += float(reward)
+        steps += 1
+        done = terminated or truncated
+        worst = max(worst, violation(info["constraints"], final=done))
+    return Episode(seed, float(info["objective"]), total, float(worst), steps, busy / steps)
+
+
+def evaluate(
+    env_id: str,
+    make_policy: Callable[[gym.Env], Policy],
+    seeds: Sequence[int] = EVAL_SEEDS,
+    env_kwargs: dict[str, Any] | None = None,
+) -> Summary:
+    """Run ``make_policy(env)`` on ``env_id`` for every seed."""
+    env = gym.make(env_id, **(env_kwargs or {}))
+    try:
+        policy = make_policy(env)
+        episodes = tuple(run_episode(env, policy, s) for s in seeds)
+    finally:
+        env.close()
+    return Summary(policy.name, env_id, episodes)

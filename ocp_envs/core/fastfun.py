@@ -1,0 +1,54 @@
+"""Calling a CasADi Function from Python without conversion overhead.
+
+A plain call ``F(x, u)`` converts every argument to a ``DM`` and every result back, which costs
+about 35 us per call here, more than a whole Gymnasium step of ``Pendulum-v1``. CasADi's buffer
+interface (``Function.buffer()``) binds preallocated numpy arrays to the function's inputs and
+outputs once; a call then only copies the inputs into place and triggers the evaluation
+(about 0.3 us for the batch reactor's step). ``benchmarks/env_step.py`` measures both.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import casadi as ca
+import numpy as np
+
+
+class FastFunction:
+    """A CasADi Function with its inputs and outputs bound to preallocated float64 arrays.
+
+    ``outputs`` are reused between calls: copy what must outlive the next call.
+    """
+
+    __slots__ = ("_buffer", "_trigger", "function", "inputs", "outputs")
+
+    def __init__(self, function: ca.Function):
+        dense_out = [ca.densify(e) for e in function.call(function.sx_in())]
+        # Dense outputs, so that nnz equals numel and arrays map one to one.
+        self.function = ca.Function(
+            function.name(),
+            function.sx_in(),
+            dense_out,
+            function.name_in(),
+            function.name_out(),
+        )
+        for i in range(self.function.n_in()):
+            if not self.function.sparsity_in(i).is_dense():
+                raise ValueError(f"input {self.function.name_in(i)!r} must be dense")
+        self._buffer, self._trigger = self.function.buffer()
+        self.inputs = [np.zeros(self.function.nnz_in(i)) for i in range(self.function.n_in())]
+        self.outputs = [np.zeros(self.function.nnz_out(i)) for i in range(self.function.n_out())]
+        for i, a in enumerate(self.inputs):
+            if a.size:
+                self._buffer.set_arg(i, memoryview(a))
+        for i, a in enumerate(self.outputs):
+            if a.size:
+                self._buffer.set_res(i, memoryview(a))
+
+    def __call__(self, *args: Sequence[float] | np.ndarray | float) -> list[np.ndarray]:
+        for dst, src in zip(self.inputs, args, strict=True):
+            if dst.size:
+                dst[:] = src
+        self._trigger()
+        return self.outputs
