@@ -32,6 +32,11 @@ from ocp_envs.core.simulator import Simulator, default_simulator
 from ocp_envs.core.task import Problem
 
 
+def _stream(key: int, index: int) -> np.random.Generator:
+    """Independent generator ``index`` of the episode keyed by ``key``."""
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence([key, index])))
+
+
 class SimulationError(RuntimeError):
     """The simulated plant left the domain where the model is valid (a non-finite state)."""
 
@@ -77,35 +82,51 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
         self._y_lo, self._y_hi = y_lo[: model.ny], y_hi[: model.ny]
         self.observation_space = gym.spaces.Box(y_lo, y_hi, dtype=np.float64)
 
-        # ---- compiled step: simulator + objective increment + constraints + outputs ------------
+        # ---- compiled step: simulator + objective increment + constraints + observation -------
+        # One CasADi function per step, called through preallocated buffers: the env's state,
+        # parameters and signals live in its input arrays, so a step writes only what changed.
         self._step_fn = FastFunction(self._build_step_function())
         self._init_fn = FastFunction(self._build_init_function())
+        (self._in_x, self._in_u, self._in_w0, self._in_w1, self._in_p, self._in_r0, self._in_r1,
+         self._in_t, self._in_noise) = self._step_fn.inputs
+        (self._out_x, self._out_dj, self._out_gp, self._out_gt, self._out_obs,
+         self._out_check) = self._step_fn.outputs
         self._noise_std = np.array(
             [task.measurement_noise_std.get(n, 0.0) for n in model.output_names]
         )
         self._noisy = bool(np.any(self._noise_std > 0))
         self._x0_std = np.array([task.initial_state_std.get(n, 0.0) for n in model.state_names])
+        self._x0_spread = bool(np.any(self._x0_std > 0))
+        self._x0 = problem.x0
+        self._x_lo, self._x_hi = model.state_bounds
         perturbed = task.perturbed if task.perturbed is not None else model.parameter_names
         self._perturbed_mask = np.array([n in perturbed for n in model.parameter_names])
         self._path_names = task.path_constraint_names
         self._term_names = tuple(f"terminal:{n}" for n in task.terminal_constraint_names)
         self._zero_u = np.clip(np.zeros(model.nu), u_lo, u_hi)
-        self._empty = np.zeros(0)
+        self._u_bounds = list(zip(u_lo.tolist(), u_hi.tolist(), strict=True))
+        self._nu = model.nu
+        self._sign = task.sign
+        self._n_steps = task.n_steps
+        self._horizon = task.horizon
 
         # episode state (set by reset)
-        self._x = problem.x0.copy()
-        self._p = problem.p.copy()
+        self._in_x[:] = problem.x0
+        self._in_p[:] = problem.p
         self.parameters: ParameterSet = problem.parameters
         self._k = 0
         self._J = math.nan
-        self._phi0 = math.nan
         self._signal = None
-        self._w0 = self._empty
-        self._r0 = self._empty
         self._needs_reset = True
         self._noise_rng: np.random.Generator | None = None
 
     # ---- construction helpers -------------------------------------------------------------------
+    def _observation_expr(self, y, t, noise):
+        import casadi as ca
+
+        y = ca.fmin(ca.fmax(y + noise, ca.DM(self._y_lo)), ca.DM(self._y_hi))
+        return ca.vertcat(y, t) if self.problem.task.observe_time else y
+
     def _build_step_function(self):
         import casadi as ca
 
@@ -114,17 +135,23 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
         integrand = pr.lagrange_fun if pr.task.lagrange is not None else None
         w0, w1 = ca.SX.sym("w0", m.nw), ca.SX.sym("w1", m.nw)
         r0, r1 = ca.SX.sym("r0", pr.nr), ca.SX.sym("r1", pr.nr)
+        t1, noise = ca.SX.sym("t1"), ca.SX.sym("noise", m.ny)
         xn, q = self.simulator.transition(m.x, m.u, w0, w1, m.p, r0, r1, integrand)
         dj = pr.mayer_expr(xn, m.p) - pr.mayer_expr(m.x, m.p) + q
-        g_path = pr.path_expr(xn, m.u, w1, m.p, r1)
-        g_term = pr.terminal_expr(xn, m.p)
-        y = m.output_expr(xn, m.u, m.p)
+        obs = self._observation_expr(m.output_expr(xn, m.u, m.p), t1, noise)
         return ca.Function(
             f"{m.name}_env_step",
-            [m.x, m.u, w0, w1, m.p, r0, r1],
-            [xn, dj, g_path, g_term, y],
-            ["x", "u", "w0", "w1", "p", "r0", "r1"],
-            ["x_next", "dJ", "g_path", "g_terminal", "y"],
+            [m.x, m.u, w0, w1, m.p, r0, r1, t1, noise],
+            [
+                xn,
+                dj,
+                pr.path_expr(xn, m.u, w1, m.p, r1),
+                pr.terminal_expr(xn, m.p),
+                obs,
+                ca.sum1(xn) + dj,  # non-finite iff some result is
+            ],
+            ["x", "u", "w0", "w1", "p", "r0", "r1", "t1", "noise"],
+            ["x_next", "dJ", "g_path", "g_terminal", "obs", "check"],
         )
 
     def _build_init_function(self):
@@ -132,25 +159,25 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
 
         pr = self.problem
         m = pr.model
-        w, r = ca.SX.sym("w", m.nw), ca.SX.sym("r", pr.nr)
+        w, r, noise = ca.SX.sym("w", m.nw), ca.SX.sym("r", pr.nr), ca.SX.sym("noise", m.ny)
         return ca.Function(
             f"{m.name}_env_init",
-            [m.x, m.u, w, m.p, r],
+            [m.x, m.u, w, m.p, r, noise],
             [
                 pr.mayer_expr(m.x, m.p),
                 pr.path_expr(m.x, m.u, w, m.p, r),
                 pr.terminal_expr(m.x, m.p),
-                m.output_expr(m.x, m.u, m.p),
+                self._observation_expr(m.output_expr(m.x, m.u, m.p), ca.SX(0.0), noise),
             ],
-            ["x", "u", "w", "p", "r"],
-            ["phi", "g_path", "g_terminal", "y"],
+            ["x", "u", "w", "p", "r", "noise"],
+            ["phi", "g_path", "g_terminal", "obs"],
         )
 
     # ---- public contract ---------------------------------------------------------------------
     @property
     def state(self) -> np.ndarray:
         """The true plant state (a copy), in model order."""
-        return self._x.copy()
+        return self._in_x.copy()
 
     @property
     def time(self) -> float:
@@ -168,22 +195,18 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Start an episode. ``seed`` fixes every random draw of the episode.
 
-        Independent streams are spawned for the parameter perturbation, the initial state, the
-        signals and the measurement noise, so that e.g. the perturbed plant of a seed does not
-        depend on whether noise is switched on.
+        Independent streams serve the parameter perturbation, the initial state, the signals and
+        the measurement noise, so that e.g. the perturbed plant of a seed does not depend on
+        whether noise is switched on.
 
         ``options`` may hold ``initial_state`` (array in model order) and ``parameters``
         (mapping of parameter values) to override this episode's draw.
         """
         super().reset(seed=seed)
         pr, task, model = self.problem, self.problem.task, self.problem.model
-        streams = [
-            np.random.Generator(np.random.PCG64(s))
-            for s in np.random.SeedSequence(
-                self.np_random.integers(0, 2**63, size=4).tolist()
-            ).spawn(4)
-        ]
-        rng_p, rng_x0, rng_sig, self._noise_rng = streams
+        # One draw from the env's generator keys the episode; each source of randomness gets its
+        # own stream from that key (made only if the source is switched on).
+        key = int(self.np_random.integers(0, 2**63))
         options = dict(options or {})
         unknown = set(options) - {"initial_state", "parameters"}
         if unknown:
@@ -195,20 +218,22 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
         params = pr.parameters
         if task.parameter_perturbation > 0:
             a = task.parameter_perturbation
-            d = rng_p.uniform(-a, a, size=model.np) * self._perturbed_mask
+            d = _stream(key, 0).uniform(-a, a, size=model.np) * self._perturbed_mask
             params = params.replace(
                 **{n: v * (1 + di) for (n, v), di in zip(params.items(), d, strict=True)}
             )
         if "parameters" in options:
             params = params.replace(**options["parameters"])
         self.parameters = params
-        self._p = params.as_array().copy()
+        self._in_p[:] = params.as_array()
 
         # initial state
-        x_lo, x_hi = model.state_bounds
-        x0 = pr.x0
-        if np.any(self._x0_std > 0):
-            x0 = np.clip(x0 + self._x0_std * rng_x0.standard_normal(model.nx), x_lo, x_hi)
+        x_lo, x_hi = self._x_lo, self._x_hi
+        x0 = self._x0
+        if self._x0_spread:
+            x0 = np.clip(
+                x0 + self._x0_std * _stream(key, 1).standard_normal(model.nx), x_lo, x_hi
+            )
         if "initial_state" in options:
             x0 = np.asarray(options["initial_state"], dtype=float)
             if x0.shape != (model.nx,) or not np.all(np.isfinite(x0)):
@@ -221,88 +246,105 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
                     f"options['initial_state'] = {x0.tolist()} is outside the state bounds "
                     f"[{x_lo.tolist()}, {x_hi.tolist()}]"
                 )
-        self._x = np.array(x0, dtype=float)
+        self._in_x[:] = x0
         self._k = 0
 
         # signals
         if task.signals is not None:
-            self._signal = task.signals(rng_sig)
+            self._signal = task.signals(_stream(key, 2))
             w, r = self._signal(0.0)
-            self._w0, self._r0 = np.asarray(w, dtype=float), np.asarray(r, dtype=float)
-        phi, g_path, g_term, y = self._init_fn(self._x, self._zero_u, self._w0, self._p, self._r0)
-        self._phi0 = self._J = float(phi[0])
+            self._in_w0[:] = w
+            self._in_r0[:] = r
+        self._noise_rng = _stream(key, 3) if self._noisy else None
+        phi, g_path, g_term, obs = self._init_fn(
+            self._in_x, self._zero_u, self._in_w0, self._in_p, self._in_r0, self._draw_noise()
+        )
+        self._J = float(phi[0])
         self._needs_reset = False
         info = {
             "objective": self._J,
             "constraints": self._constraint_dict(g_path, g_term),
             "time": 0.0,
             "parameters": dict(params),
-            "initial_state": self._x.copy(),
+            "initial_state": self._in_x.copy(),
         }
-        return self._observe(y, 0.0), info
+        return obs.copy(), info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._needs_reset:
             raise RuntimeError(
                 "step() called on a finished or never-started episode; call reset() first"
             )
-        u = np.asarray(action, dtype=np.float64)
-        if u.shape != self._u_lo.shape:
-            if u.size == self._u_lo.size:
-                u = u.reshape(self._u_lo.shape)
-            else:
-                raise ValueError(
-                    f"action {action!r} has shape {np.shape(action)}, expected {self._u_lo.shape}"
-                )
-        if not np.isfinite(u).all():
-            raise ValueError(
-                f"action {action!r} is not finite; allowed range "
-                f"[{self._u_lo.tolist()}, {self._u_hi.tolist()}]"
-            )
-        uc = np.minimum(np.maximum(u, self._u_lo), self._u_hi)
-        violation = float(np.max(np.abs(u - uc)))
-
-        task = self.problem.task
+        violation = self._write_action(action)
         k1 = self._k + 1
-        t1 = min(task.horizon * k1 / task.n_steps, task.horizon)
+        t1 = self._horizon * k1 / self._n_steps if k1 < self._n_steps else self._horizon
+        self._in_t[0] = t1
         if self._signal is not None:
             w1, r1 = self._signal(t1)
-            w1, r1 = np.asarray(w1, dtype=float), np.asarray(r1, dtype=float)
-        else:
-            w1 = r1 = self._empty
-        xn, dj, g_path, g_term, y = self._step_fn(self._x, uc, self._w0, w1, self._p, self._r0, r1)
-        if not math.isfinite(xn.sum()):
+            self._in_w1[:] = w1
+            self._in_r1[:] = r1
+        if self._noisy:
+            self._in_noise[:] = self._draw_noise()
+        self._step_fn.evaluate()
+        if not math.isfinite(self._out_check[0]):
             self._needs_reset = True
             raise SimulationError(
-                f"non-finite state {xn.tolist()} after step {k1} (t = {t1:g}) from state "
-                f"{self._x.tolist()} with control {uc.tolist()}"
+                f"non-finite state {self._out_x.tolist()} after step {k1} (t = {t1:g}) from "
+                f"state {self._in_x.tolist()} with control {self._in_u.tolist()}"
             )
-        self._x = xn.copy()
-        self._w0, self._r0 = w1, r1
+        self._in_x[:] = self._out_x
+        if self._signal is not None:
+            self._in_w0[:] = self._in_w1
+            self._in_r0[:] = self._in_r1
         self._k = k1
-        d = float(dj[0])
+        d = self._out_dj[0]
         self._J += d
-        terminated = k1 >= task.n_steps
+        terminated = k1 >= self._n_steps
         self._needs_reset = terminated
         info = {
             "objective": self._J,
-            "constraints": self._constraint_dict(g_path, g_term),
+            "constraints": self._constraint_dict(self._out_gp, self._out_gt),
             "time": t1,
             "action_clipped": violation > 0.0,
             "action_violation": violation,
         }
-        return self._observe(y, t1), task.sign * d, terminated, False, info
+        return self._out_obs.copy(), self._sign * d, terminated, False, info
 
     # ---- helpers -----------------------------------------------------------------------------
     def _constraint_dict(self, g_path: np.ndarray, g_term: np.ndarray) -> dict[str, float]:
         out = dict(zip(self._path_names, g_path.tolist(), strict=True))
-        out.update(zip(self._term_names, g_term.tolist(), strict=True))
+        if self._term_names:
+            out.update(zip(self._term_names, g_term.tolist(), strict=True))
         return out
 
-    def _observe(self, y: np.ndarray, t: float) -> np.ndarray:
-        if self._noisy:
-            y = y + self._noise_std * self._noise_rng.standard_normal(y.shape[0])
-        y = np.minimum(np.maximum(y, self._y_lo), self._y_hi)
-        if self.problem.task.observe_time:
-            return np.append(y, t)
-        return y.copy()
+    def _write_action(self, action: np.ndarray) -> float:
+        """Check ``action``, write it clipped into the step's input; return the violation."""
+        u = np.asarray(action, dtype=np.float64)
+        if u.shape != self._u_lo.shape:
+            if u.size != self._nu:
+                raise ValueError(
+                    f"action {action!r} has shape {np.shape(action)}, expected {self._u_lo.shape}"
+                )
+            u = u.reshape(self._u_lo.shape)
+        values = u.tolist()
+        violation = 0.0
+        for i, (lo, hi) in enumerate(self._u_bounds):
+            v = values[i]
+            if not math.isfinite(v):
+                raise ValueError(
+                    f"action {action!r} is not finite; allowed range "
+                    f"[{self._u_lo.tolist()}, {self._u_hi.tolist()}]"
+                )
+            if v < lo:
+                violation = max(violation, lo - v)
+                values[i] = lo
+            elif v > hi:
+                violation = max(violation, v - hi)
+                values[i] = hi
+        self._in_u[:] = values
+        return violation
+
+    def _draw_noise(self) -> np.ndarray:
+        if not self._noisy:
+            return self._in_noise
+        return self._noise_std * self._noise_rng.standard_normal(self._noise_std.shape[0])

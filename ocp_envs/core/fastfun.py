@@ -18,7 +18,8 @@ import numpy as np
 class FastFunction:
     """A CasADi Function with its inputs and outputs bound to preallocated float64 arrays.
 
-    ``outputs`` are reused between calls: copy what must outlive the next call.
+    ``outputs`` are reused between calls: copy what must outlive the next call. A caller on a hot
+    path may write into ``inputs`` itself (only what changed) and call :meth:`evaluate`.
     """
 
     __slots__ = ("_buffer", "_trigger", "function", "inputs", "outputs")
@@ -52,3 +53,7 @@ class FastFunction:
                 dst[:] = src
         self._trigger()
         return self.outputs
+
+    def evaluate(self) -> None:
+        """Evaluate on the current contents of ``inputs`` into ``outputs``."""
+        self._trigger()
