@@ -87,10 +87,20 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
         # parameters and signals live in its input arrays, so a step writes only what changed.
         self._step_fn = FastFunction(self._build_step_function())
         self._init_fn = FastFunction(self._build_init_function())
-        (self._in_x, self._in_u, self._in_w0, self._in_w1, self._in_p, self._in_r0, self._in_r1,
-         self._in_t, self._in_noise) = self._step_fn.inputs
-        (self._out_x, self._out_dj, self._out_gp, self._out_gt, self._out_obs,
-         self._out_check) = self._step_fn.outputs
+        (
+            self._in_x,
+            self._in_u,
+            self._in_w0,
+            self._in_w1,
+            self._in_p,
+            self._in_r0,
+            self._in_r1,
+            self._in_t,
+            self._in_noise,
+        ) = self._step_fn.inputs
+        (self._out_x, self._out_dj, self._out_gp, self._out_gt, self._out_obs, self._out_check) = (
+            self._step_fn.outputs
+        )
         self._noise_std = np.array(
             [task.measurement_noise_std.get(n, 0.0) for n in model.output_names]
         )
@@ -231,9 +241,7 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
         x_lo, x_hi = self._x_lo, self._x_hi
         x0 = self._x0
         if self._x0_spread:
-            x0 = np.clip(
-                x0 + self._x0_std * _stream(key, 1).standard_normal(model.nx), x_lo, x_hi
-            )
+            x0 = np.clip(x0 + self._x0_std * _stream(key, 1).standard_normal(model.nx), x_lo, x_hi)
         if "initial_state" in options:
             x0 = np.asarray(options["initial_state"], dtype=float)
             if x0.shape != (model.nx,) or not np.all(np.isfinite(x0)):

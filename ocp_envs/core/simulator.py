@@ -47,8 +47,12 @@ class Simulator(ABC):
         r0: ca.SX,
         r1: ca.SX,
         integrand: Integrand = None,
+        dt: float | ca.SX | None = None,
     ) -> tuple[ca.SX, ca.SX]:
-        """Symbolic ``(x_next, q)``: state after ``dt`` and the integral of ``integrand``."""
+        """Symbolic ``(x_next, q)``: state after ``dt`` and the integral of ``integrand``.
+
+        ``dt`` overrides the simulator's interval (it may be symbolic, e.g. ``tf / N`` for a
+        free final time)."""
 
     def function(self, integrand: Integrand = None, nr: int = 0) -> ca.Function:
         """The map as a CasADi Function ``F(x, u, w0, w1, p, r0, r1) -> (x_next, q)``."""
@@ -80,14 +84,15 @@ class ExactSimulator(Simulator):
             raise ValueError(f"model {model.name!r} has no closed-form flow; use RK4Simulator")
         super().__init__(model, dt)
 
-    def transition(self, x, u, w0, w1, p, r0, r1, integrand=None):
-        m, h = self.model, self.dt
-        xn = m.flow_expr(x, u, w0, p, ca.SX(h))
+    def transition(self, x, u, w0, w1, p, r0, r1, integrand=None, dt=None):
+        m = self.model
+        h = self.dt if dt is None else dt
+        xn = m.flow_expr(x, u, w0, p, h * ca.SX(1.0))
         q = ca.SX(0.0)
         if integrand is not None:
             for c, wt in zip(_GAUSS_NODES, _GAUSS_WEIGHTS, strict=True):
                 s = 0.5 * (c + 1.0)
-                xs = m.flow_expr(x, u, w0, p, ca.SX(s * h))
+                xs = m.flow_expr(x, u, w0, p, s * h * ca.SX(1.0))
                 rs = (1 - s) * r0 + s * r1
                 q += 0.5 * h * wt * integrand(xs, u, w0, p, rs)
         return xn, q
@@ -109,10 +114,10 @@ class RK4Simulator(Simulator):
         super().__init__(model, dt)
         self.substeps = int(substeps)
 
-    def transition(self, x, u, w0, w1, p, r0, r1, integrand=None):
+    def transition(self, x, u, w0, w1, p, r0, r1, integrand=None, dt=None):
         m = self.model
         n = self.substeps
-        h = self.dt / n
+        h = (self.dt if dt is None else dt) / n
 
         def rhs(xk, s):
             ws = (1 - s) * w0 + s * w1

@@ -34,13 +34,16 @@ class Constraint:
     """A named constraint ``g <= 0`` (``g > 0`` is a violation by that amount, in ``unit``).
 
     ``expr`` is ``(x, u, w, p, r) -> g`` for a path constraint (enforced on the whole horizon) and
-    ``(x, p) -> g`` for a terminal constraint (enforced at the final time).
+    ``(x, p) -> g`` for a terminal constraint (enforced at the final time). ``state_bound`` marks
+    a constraint that only restates a state's bound: the env reports it, while the transcriptions
+    impose it as a bound on their state variables instead.
     """
 
     name: str
     expr: Callable[..., ca.SX]
     unit: str = ""
     description: str = ""
+    state_bound: bool = False
 
 
 def state_bound_constraints(
@@ -58,6 +61,7 @@ def state_bound_constraints(
                     lambda x, u, w, p, r, n=v.name, lo=v.lower: lo - x[n],
                     v.unit,
                     f"{v.name} >= {v.lower:g}",
+                    state_bound=True,
                 )
             )
         if math.isfinite(v.upper):
@@ -67,6 +71,7 @@ def state_bound_constraints(
                     lambda x, u, w, p, r, n=v.name, hi=v.upper: x[n] - hi,
                     v.unit,
                     f"{v.name} <= {v.upper:g}",
+                    state_bound=True,
                 )
             )
     return tuple(out)
@@ -95,6 +100,9 @@ class Task:
         perturbed: names of the perturbed parameters (default: all).
         observe_time: whether the observation carries the time ``t`` (keeps a finite-horizon
             problem Markov).
+        final_time_bounds: ``(tf_min, tf_max)`` makes the final time a decision variable of the
+            optimal-control problem (``horizon`` is then its initial guess); ``None``: fixed.
+            A minimum-time task is ``lagrange = 1`` with free final time.
     """
 
     name: str
@@ -114,6 +122,7 @@ class Task:
     parameter_perturbation: float = 0.0
     perturbed: tuple[str, ...] | None = None
     observe_time: bool = True
+    final_time_bounds: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         if not (isinstance(self.horizon, int | float) and math.isfinite(self.horizon)) or (
@@ -140,6 +149,13 @@ class Task:
             for k, s in stds.items():
                 if not (isinstance(s, int | float) and math.isfinite(s) and s >= 0):
                     raise ValueError(f"{what}[{k!r}] = {s!r} must be a finite number >= 0")
+        if self.final_time_bounds is not None:
+            lo, hi = self.final_time_bounds
+            if not (0 < lo <= self.horizon <= hi < math.inf):
+                raise ValueError(
+                    f"final_time_bounds = {self.final_time_bounds!r} must satisfy "
+                    f"0 < tf_min <= horizon ({self.horizon}) <= tf_max < inf"
+                )
         if self.references and self.signals is None:
             raise ValueError(f"task {self.name!r} declares references but no signals factory")
 
@@ -257,8 +273,11 @@ class Problem:
             return ca.SX(0.0)
         return ca.SX(self.task.lagrange(*self._views5(x, u, w, p, r)))
 
-    def path_expr(self, x: ca.SX, u: ca.SX, w: ca.SX, p: ca.SX, r: ca.SX) -> ca.SX:
-        cons = self.task.path_constraints
+    def path_expr(
+        self, x: ca.SX, u: ca.SX, w: ca.SX, p: ca.SX, r: ca.SX, state_bounds: bool = True
+    ) -> ca.SX:
+        """Path constraint values; ``state_bounds=False`` leaves out those that restate bounds."""
+        cons = [c for c in self.task.path_constraints if state_bounds or not c.state_bound]
         if not cons:
             return ca.SX(0, 1)
         views = self._views5(x, u, w, p, r)

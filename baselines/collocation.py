@@ -1,0 +1,206 @@
+"""Direct collocation: states at Gauss-Radau or Gauss-Legendre points are decision variables.
+
+Each control interval is split into ``elements`` finite elements; on each, the state is the
+degree-``d`` polynomial through the element's start and its ``d`` collocation points, and the
+model equations hold at those points. The control is either piecewise constant per control
+interval (``control="piecewise"``, matching the envs) or free at every collocation point
+(``control="points"``, the continuous-control optimum in the limit). Path constraints are imposed
+at every collocation point and at the grid points, terminal constraints at the final state; the
+running cost is integrated with the collocation quadrature. The NLP is built in CasADi SX (the
+fastest evaluation for Ipopt) once; :meth:`DirectCollocation.solve` re-solves it for any initial
+state and parameters.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from baselines.ocp import Transcription, control_guess, simulate_guess
+from ocp_envs.core.task import Problem
+from ocp_envs.core.validation import check_int
+
+SCHEMES = ("radau", "legendre")
+CONTROLS = ("piecewise", "points")
+
+
+@cache
+def collocation_coefficients(degree: int, scheme: str):
+    """Collocation data on [0, 1]: ``tau`` (0 first), ``C[j, r] = l_j'(tau_r)``,
+    ``D[j] = l_j(1)``, ``B[j] = int_0^1 l_j`` for the Lagrange basis ``l_j`` on ``tau``."""
+    if scheme not in SCHEMES:
+        raise ValueError(f"scheme = {scheme!r} is not supported; allowed: {', '.join(SCHEMES)}")
+    tau = np.append(0.0, ca.collocation_points(degree, scheme))
+    C = np.zeros((degree + 1, degree + 1))
+    D = np.zeros(degree + 1)
+    B = np.zeros(degree + 1)
+    for j in range(degree + 1):
+        poly = np.poly1d([1.0])
+        for r in range(degree + 1):
+            if r != j:
+                poly *= np.poly1d([1.0, -tau[r]]) / (tau[j] - tau[r])
+        D[j] = poly(1.0)
+        dpoly = np.polyder(poly)
+        C[j] = [dpoly(tau[r]) for r in range(degree + 1)]
+        B[j] = np.polyint(poly)(1.0)
+    return tau, C, D, B
+
+
+class DirectCollocation(Transcription):
+    """Direct collocation of a :class:`~ocp_envs.core.task.Problem`.
+
+    Args (beyond :class:`~baselines.ocp.Transcription`'s):
+        degree: collocation polynomial degree ``d`` (1 ... 9).
+        scheme: ``"radau"`` (default; stiffly accurate, the element end is a point) or
+            ``"legendre"``.
+        elements: finite elements per control interval.
+        control: ``"piecewise"`` (one value per control interval) or ``"points"`` (free at every
+            collocation point).
+    """
+
+    method = "collocation"
+
+    def __init__(
+        self,
+        problem: Problem,
+        n_intervals: int | None = None,
+        degree: int = 3,
+        scheme: str = "radau",
+        elements: int = 1,
+        control: str = "piecewise",
+        **kwargs: Any,
+    ):
+        self.degree = check_int("degree", degree, 1, 9)
+        if scheme not in SCHEMES:
+            raise ValueError(f"scheme = {scheme!r} is not supported; allowed: {', '.join(SCHEMES)}")
+        if control not in CONTROLS:
+            raise ValueError(
+                f"control = {control!r} is not supported; allowed: {', '.join(CONTROLS)}"
+            )
+        self.scheme = scheme
+        self.elements = check_int("elements", elements, 1, 1000)
+        self.control = control
+        super().__init__(problem, n_intervals, **kwargs)
+
+    @property
+    def name(self) -> str:
+        return (
+            f"collocation[{self.scheme} d={self.degree} M={self.elements} {self.control}]"
+            f"/{self.solver_name}"
+        )
+
+    def _build(self) -> ca.SX:
+        pr, m, b = self.problem, self.problem.model, self.nlp_builder
+        d, M, N = self.degree, self.elements, self.N
+        tau, C, D, B = collocation_coefficients(d, self.scheme)
+        x_lo, x_hi = m.state_bounds
+        u_lo, u_hi = m.control_bounds
+        tf = self._final_time()
+        h = tf / (N * M)
+        p = self._p
+        J = 0
+        X = b.variable("x", ca.SX.sym("x_0", m.nx), x_lo, x_hi, 0.0)
+        for k in range(N):
+            w_before, g_before = b.n, len(b.lbg)
+            wk, wk1 = self._w_grid[k], self._w_grid[k + 1]
+            rk, rk1 = self._r_grid[k], self._r_grid[k + 1]
+            if self.control == "piecewise":
+                U = b.variable("u", ca.SX.sym(f"u_{k}", m.nu), u_lo, u_hi, 0.0)
+                u_at = [U] * d
+            else:
+                U = b.variable(
+                    "u",
+                    ca.SX.sym(f"u_{k}", m.nu * d * M),
+                    np.tile(u_lo, d * M),
+                    np.tile(u_hi, d * M),
+                    0.0,
+                )
+                u_at = [U[i * m.nu : (i + 1) * m.nu] for i in range(d * M)]
+            # Stage constraints are collected first and added after the gap-closing constraint
+            # x_{k+1} - x_end = 0, the order that fatrop's structure detection needs.
+            eqs: list[ca.SX] = []
+            ineqs = [pr.path_expr(X, u_at[0], wk, p, rk, state_bounds=False)]  # at x_k
+            X_start = X
+            for e in range(M):
+                Xc = b.variable(
+                    "xc",
+                    ca.SX.sym(f"xc_{k}_{e}", m.nx * d),
+                    np.tile(x_lo, d),
+                    np.tile(x_hi, d),
+                    0.0,
+                )
+                pts = [X] + [Xc[j * m.nx : (j + 1) * m.nx] for j in range(d)]
+                for j in range(1, d + 1):
+                    s = (e + tau[j]) / M  # position inside the control interval, 0..1
+                    wj, rj = (1 - s) * wk + s * wk1, (1 - s) * rk + s * rk1
+                    uj = u_at[e * d + j - 1] if self.control == "points" else U
+                    xp = sum(C[i, j] * pts[i] for i in range(d + 1))
+                    eqs.append(xp - h * m.rhs_expr(pts[j], uj, wj, p))
+                    if pr.task.lagrange is not None:
+                        J += h * B[j] * pr.lagrange_expr(pts[j], uj, wj, p, rj)
+                    ineqs.append(pr.path_expr(pts[j], uj, wj, p, rj, state_bounds=False))
+                x_end = sum(D[i] * pts[i] for i in range(d + 1))
+                if e < M - 1:  # element end inside the control interval
+                    X = b.variable("xe", ca.SX.sym(f"xe_{k}_{e}", m.nx), x_lo, x_hi, 0.0)
+                    eqs.append(X - x_end)
+            del X_start
+            X = b.variable("x", ca.SX.sym(f"x_{k + 1}", m.nx), x_lo, x_hi, 0.0)
+            b.equal(X - x_end)
+            for g_eq in eqs:
+                b.equal(g_eq)
+            for g_in in ineqs:
+                b.below_zero(g_in)
+            if k == 0:
+                self._mark_stages(w_before, g_before)
+        b.below_zero(pr.terminal_expr(X, p))
+        J += pr.mayer_expr(X, p)
+        self._register_final_time()
+        return -pr.task.sign * J
+
+    def _guess(self, x0, p, w, r) -> np.ndarray:
+        m, b = self.problem.model, self.nlp_builder
+        u = np.tile(control_guess(self.problem), (self.N, 1))
+        xs = simulate_guess(self.problem, u, p, x0, self.grid(), w, r)
+        w0 = self._w0.copy()
+        d, M = self.degree, self.elements
+        tau = collocation_coefficients(d, self.scheme)[0]
+        for k, idx in enumerate(b.index("x")):
+            w0[idx] = xs[k]
+        for k, idx in enumerate(b.index("u")):
+            w0[idx] = np.tile(u[k], idx.size // m.nu)
+        # collocation and element-end states: linear between the grid states
+        xc_idx = b.index("xc").reshape(self.N, M, d, m.nx)
+        xe_idx = b.index("xe").reshape(self.N, M - 1, m.nx) if M > 1 else None
+        for k in range(self.N):
+            for e in range(M):
+                for j in range(d):
+                    s = (e + tau[j + 1]) / M
+                    w0[xc_idx[k, e, j]] = (1 - s) * xs[k] + s * xs[k + 1]
+                if xe_idx is not None and e < M - 1:
+                    s = (e + 1) / M
+                    w0[xe_idx[k, e]] = (1 - s) * xs[k] + s * xs[k + 1]
+        return w0
+
+    def _points(self, wopt: np.ndarray, tf: float) -> dict[str, np.ndarray]:
+        m, b = self.problem.model, self.nlp_builder
+        d, M, N = self.degree, self.elements, self.N
+        tau = collocation_coefficients(d, self.scheme)[0]
+        h = tf / N
+        t = np.array(
+            [
+                (k + (e + tau[j]) / M) * h
+                for k in range(N)
+                for e in range(M)
+                for j in range(1, d + 1)
+            ]
+        )
+        xc = b.extract("xc", wopt).reshape(N * M * d, m.nx)
+        uu = b.extract("u", wopt)
+        if self.control == "points":
+            up = uu.reshape(N * M * d, m.nu)
+        else:
+            up = np.repeat(uu, M * d, axis=0)
+        return {"t_points": t, "x_points": xc, "u_points": up}

@@ -1,0 +1,528 @@
+"""What the optimal-control transcriptions share: the solution object, the NLP builder, solvers.
+
+Every transcription (:mod:`baselines.collocation`, :mod:`baselines.shooting`,
+:mod:`baselines.cmsc`) turns a :class:`~ocp_envs.core.task.Problem` into a parametric NLP whose
+decision variables are ordered stage by stage (``x_0, u_0, [internal states], x_1, u_1, ...``),
+the order that structure-exploiting solvers such as ``fatrop`` need. The NLP parameter vector
+holds the model parameters and the disturbance / reference values on the control grid, so one
+built solver serves every initial state and parameter value (NMPC re-solves it each step).
+
+A solve never raises from inside CasADi: failures come back as an :class:`OCPSolution` with
+``success = False``, the solver's status and a message.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from ocp_envs.core.task import Problem
+
+SOLVERS = ("ipopt", "fatrop", "sqp-qrqp", "sqp-osqp")
+"""NLP solvers every transcription accepts (``sqp-*``: CasADi's ``sqpmethod`` with that QP)."""
+
+
+@dataclass
+class OCPSolution:
+    """The result of one optimal-control solve.
+
+    Attributes:
+        success: whether the solver reported convergence.
+        status: the solver's return status (e.g. ``Solve_Succeeded``), or ``error``.
+        message: human-readable explanation, above all on failure.
+        objective: the task objective ``J`` in the task's own sense (maximised or minimised),
+            as the transcription computes it (``nan`` on a hard failure).
+        t: control-grid times, shape ``(N + 1,)``.
+        x: states on the control grid, shape ``(N + 1, nx)``.
+        u: the open-loop control per control interval, shape ``(N, nu)``; replaying it in the
+            env reproduces the optimum (for controls free at collocation points, the interval's
+            first collocation value).
+        tf: final time.
+        iterations: solver iterations.
+        wall_time: seconds spent in the solver call.
+        method: which transcription and solver.
+        nlp_size: ``{"variables": n, "constraints": m}``.
+        stats: the solver's full statistics.
+        t_points, x_points, u_points: states / controls at every collocation point (if any).
+    """
+
+    success: bool
+    status: str
+    message: str
+    objective: float
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    tf: float
+    iterations: int
+    wall_time: float
+    method: str
+    nlp_size: dict[str, int]
+    stats: dict[str, Any] = field(default_factory=dict, repr=False)
+    t_points: np.ndarray | None = None
+    x_points: np.ndarray | None = None
+    u_points: np.ndarray | None = None
+    raw: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+
+    def __str__(self) -> str:
+        return (
+            f"{self.method}: {self.status} J = {self.objective:.10g} tf = {self.tf:g} "
+            f"({self.iterations} it, {self.wall_time * 1e3:.1f} ms)"
+        )
+
+
+def solver_options(solver: str, options: Mapping[str, Any] | None, tol: float) -> dict:
+    """Quiet, accurate defaults per solver, overridden by ``options``."""
+    if solver == "ipopt":
+        base: dict[str, Any] = {
+            "print_time": False,
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "ipopt.tol": tol,
+            "ipopt.acceptable_tol": max(tol, 1e-8) * 10,
+            "ipopt.max_iter": 3000,
+            "ipopt.mu_strategy": "adaptive",
+        }
+    elif solver == "fatrop":
+        base = {
+            "print_time": False,
+            "structure_detection": "auto",
+            "fatrop.print_level": 0,
+            "fatrop.tol": tol,
+        }
+    elif solver in ("sqp-qrqp", "sqp-osqp"):
+        qp = solver.split("-")[1]
+        qp_opts: dict[str, Any] = {"print_iter": False, "print_header": False}
+        if qp == "osqp":
+            qp_opts = {
+                "osqp": {
+                    "verbose": False,
+                    "eps_abs": 1e-10,
+                    "eps_rel": 1e-10,
+                    "polish": True,
+                    "max_iter": 20000,
+                }
+            }
+        base = {
+            "print_time": False,
+            "qpsol": qp,
+            "qpsol_options": {**qp_opts, "error_on_fail": False},
+            "print_header": False,
+            "print_iteration": False,
+            "print_status": False,
+            "tol_pr": tol,
+            "tol_du": tol,
+            "max_iter": 200,
+            "error_on_fail": False,
+        }
+    else:
+        raise ValueError(f"solver = {solver!r} is not supported; allowed: {', '.join(SOLVERS)}")
+    out = dict(base)
+    for k, v in (options or {}).items():
+        out[k] = v
+    return out
+
+
+def nlpsol(name: str, solver: str, nlp: dict, options: dict, equality: Sequence[bool]):
+    """Create the CasADi NLP solver; ``sqp-*`` map to ``sqpmethod``."""
+    plugin = "sqpmethod" if solver.startswith("sqp-") else solver
+    opts = dict(options)
+    if solver == "fatrop":
+        opts["equality"] = [bool(e) for e in equality]
+    return ca.nlpsol(name, plugin, nlp, opts)
+
+
+class NLPBuilder:
+    """Accumulates decision variables and constraints in stage order."""
+
+    def __init__(self) -> None:
+        self.w: list[ca.SX | ca.MX] = []
+        self.lbw: list[float] = []
+        self.ubw: list[float] = []
+        self.w0: list[float] = []
+        self.g: list[ca.SX | ca.MX] = []
+        self.lbg: list[float] = []
+        self.ubg: list[float] = []
+        self.n = 0
+        self.slices: dict[str, list[slice]] = {}
+
+    def variable(
+        self,
+        kind: str,
+        sym: ca.SX | ca.MX,
+        lb: np.ndarray | Sequence[float],
+        ub: np.ndarray | Sequence[float],
+        init: np.ndarray | Sequence[float],
+    ) -> ca.SX | ca.MX:
+        size = sym.numel()
+        self.w.append(sym)
+        self.lbw += list(np.broadcast_to(lb, (size,)).astype(float))
+        self.ubw += list(np.broadcast_to(ub, (size,)).astype(float))
+        self.w0 += list(np.broadcast_to(init, (size,)).astype(float))
+        self.slices.setdefault(kind, []).append(slice(self.n, self.n + size))
+        self.n += size
+        return sym
+
+    def equal(self, expr: ca.SX | ca.MX) -> None:
+        if expr.numel():
+            self.g.append(expr)
+            self.lbg += [0.0] * expr.numel()
+            self.ubg += [0.0] * expr.numel()
+
+    def below_zero(self, expr: ca.SX | ca.MX) -> None:
+        if expr.numel():
+            self.g.append(expr)
+            self.lbg += [-math.inf] * expr.numel()
+            self.ubg += [0.0] * expr.numel()
+
+    def extract(self, kind: str, wopt: np.ndarray) -> np.ndarray:
+        """The values of every variable of ``kind``, stacked: shape ``(count, size)``."""
+        return np.array([wopt[s] for s in self.slices.get(kind, [])])
+
+    def index(self, kind: str) -> np.ndarray:
+        """Flat indices of every variable of ``kind``, shape ``(count, size)``."""
+        return np.array([np.arange(s.start, s.stop) for s in self.slices.get(kind, [])])
+
+    @property
+    def equality(self) -> list[bool]:
+        return [lo == hi for lo, hi in zip(self.lbg, self.ubg, strict=True)]
+
+
+def signal_grid(problem: Problem, t: np.ndarray, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Disturbance and reference values at times ``t``: arrays ``(len(t), nw)``, ``(len(t), nr)``.
+
+    Signals come from the task's factory with a generator seeded by ``seed`` (the env's
+    episode stream differs; pass the values an env episode sees for an episode-exact solve).
+    """
+    m, task = problem.model, problem.task
+    if task.signals is None:
+        return np.zeros((len(t), m.nw)), np.zeros((len(t), problem.nr))
+    sig = task.signals(np.random.default_rng(seed))
+    ws, rs = zip(*(sig(float(tk)) for tk in t), strict=True)
+    return np.array(ws, dtype=float).reshape(len(t), m.nw), np.array(rs, dtype=float).reshape(
+        len(t), problem.nr
+    )
+
+
+def control_guess(problem: Problem) -> np.ndarray:
+    """A feasible constant control: the middle of finite bounds, else the bound nearest 0."""
+    lo, hi = problem.model.control_bounds
+    finite = np.isfinite(lo) & np.isfinite(hi)
+    mid = np.where(finite, 0.5 * (np.where(finite, lo, 0.0) + np.where(finite, hi, 0.0)), 0.0)
+    return np.clip(mid, lo, hi)
+
+
+def simulate_guess(
+    problem: Problem,
+    u: np.ndarray,
+    p: np.ndarray,
+    x0: np.ndarray,
+    times: np.ndarray,
+    w: np.ndarray,
+    r: np.ndarray,
+) -> np.ndarray:
+    """States on the control grid from simulating ``u`` with RK4 (an initial guess; stays finite
+    and inside the state bounds)."""
+    from ocp_envs.core.simulator import RK4Simulator
+
+    m = problem.model
+    x_lo, x_hi = m.state_bounds
+    xs = [np.asarray(x0, dtype=float)]
+    for k in range(len(times) - 1):
+        sim = RK4Simulator(m, float(times[k + 1] - times[k]), substeps=4).function()
+        xn = np.array(sim(xs[-1], u[k], w[k], w[k + 1], p, r[k], r[k + 1])[0]).ravel()
+        if not np.all(np.isfinite(xn)):
+            xn = xs[-1]
+        xs.append(np.clip(xn, x_lo, x_hi))
+    return np.array(xs)
+
+
+def run_solver(
+    solver_fn: ca.Function,
+    args: dict[str, Any],
+    method: str,
+) -> tuple[dict[str, np.ndarray] | None, dict[str, Any], str, float]:
+    """Call a CasADi NLP solver; never raise. Returns (result or None, stats, message, seconds)."""
+    t0 = time.perf_counter()
+    try:
+        res = solver_fn(**args)
+    except RuntimeError as exc:  # CasADi reports evaluation / setup failures this way
+        seconds = time.perf_counter() - t0
+        msg = str(exc).strip().splitlines()
+        return (
+            None,
+            {"return_status": "error", "success": False},
+            (f"{method}: the solver stopped with an error: {msg[-1] if msg else exc}"),
+            seconds,
+        )
+    seconds = time.perf_counter() - t0
+    stats = dict(solver_fn.stats())
+    out = {k: np.array(v, dtype=float).ravel() for k, v in res.items()}
+    ok = bool(stats.get("success", False)) and bool(np.all(np.isfinite(out["x"])))
+    status = str(stats.get("return_status", "unknown"))
+    message = "converged" if ok else f"{method}: the solver did not converge (status {status})"
+    return out, stats, message, seconds
+
+
+def iterations_of(stats: Mapping[str, Any]) -> int:
+    it = stats.get("iter_count")
+    if it is None and "iterations" in stats:
+        it = len(stats["iterations"].get("obj", []))
+    return int(it or 0)
+
+
+class Transcription:
+    """Base of the transcriptions: one parametric NLP, built once, solved many times.
+
+    Subclasses implement :meth:`_build`, filling ``self.nlp_builder`` stage by stage (every stage
+    ``k < N`` contributes the same variables and constraints, so that a solution can be shifted
+    or shrunk for warm starts) and returning the objective to minimise.
+
+    Args:
+        problem: the optimal-control problem (an env's ``unwrapped.problem``).
+        n_intervals: control intervals (default: the task's ``n_steps``).
+        horizon: time span (default: the task's; the initial guess if the final time is free).
+        solver: one of :data:`SOLVERS`.
+        solver_options: passed to CasADi's ``nlpsol`` over the defaults.
+        tol: convergence tolerance.
+    """
+
+    method = "transcription"
+    symbolic = ca.SX
+
+    def __init__(
+        self,
+        problem: Problem,
+        n_intervals: int | None = None,
+        horizon: float | None = None,
+        solver: str = "ipopt",
+        solver_options: Mapping[str, Any] | None = None,
+        tol: float = 1e-10,
+    ):
+        from ocp_envs.core.validation import check_int, check_number
+
+        if solver not in SOLVERS:
+            raise ValueError(f"solver = {solver!r} is not supported; allowed: {', '.join(SOLVERS)}")
+        self.problem = problem
+        task = problem.task
+        self.N = check_int(
+            "n_intervals", task.n_steps if n_intervals is None else n_intervals, 1, 1_000_000
+        )
+        self.horizon = check_number(
+            "horizon", task.horizon if horizon is None else horizon, 0.0, low_open=True
+        )
+        self.free_time = task.final_time_bounds is not None
+        if self.free_time and solver == "fatrop":
+            raise ValueError("solver = 'fatrop' needs a fixed final time (stage structure)")
+        self.solver_name = solver
+        self.tol = check_number("tol", tol, 0.0, 1e-2, low_open=True)
+        m = problem.model
+        S = self.symbolic
+        self.P = S.sym("P", m.np + (self.N + 1) * (m.nw + problem.nr))
+        self._p = self.P[: m.np]
+        off = m.np
+        self._w_grid = [self.P[off + k * m.nw : off + (k + 1) * m.nw] for k in range(self.N + 1)]
+        off += (self.N + 1) * m.nw
+        nr = problem.nr
+        self._r_grid = [self.P[off + k * nr : off + (k + 1) * nr] for k in range(self.N + 1)]
+        self.nlp_builder = NLPBuilder()
+        t_build = time.perf_counter()
+        f = self._build()
+        b = self.nlp_builder
+        nlp = {"x": ca.vertcat(*b.w), "f": f, "g": ca.vertcat(*b.g), "p": self.P}
+        self.nlp_size = {"variables": b.n, "constraints": len(b.lbg)}
+        self._solver = nlpsol(
+            f"{self.method}_{m.name}",
+            solver,
+            nlp,
+            solver_options_for(self, solver_options),
+            b.equality,
+        )
+        self.build_time = time.perf_counter() - t_build
+        self._lbw, self._ubw = np.array(b.lbw), np.array(b.ubw)
+        self._w0 = np.array(b.w0)
+        self._lbg, self._ubg = np.array(b.lbg), np.array(b.ubg)
+
+    # ---- to implement ----------------------------------------------------------------------
+    def _build(self) -> ca.SX:
+        raise NotImplementedError
+
+    def _guess(self, x0: np.ndarray, p: np.ndarray, w: np.ndarray, r: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def _points(self, wopt: np.ndarray, tf: float) -> dict[str, np.ndarray | None]:
+        return {"t_points": None, "x_points": None, "u_points": None}
+
+    # ---- shared ------------------------------------------------------------------------------
+    @property
+    def name(self) -> str:
+        return f"{self.method}/{self.solver_name}"
+
+    def grid(self, tf: float | None = None) -> np.ndarray:
+        return np.linspace(0.0, self.horizon if tf is None else tf, self.N + 1)
+
+    def _final_time(self):
+        """The final time: a number, or a symbol registered by :meth:`_register_final_time`."""
+        if not self.free_time:
+            return self.horizon
+        self._tf_sym = self.symbolic.sym("tf")
+        return self._tf_sym
+
+    def _register_final_time(self) -> None:
+        """Append the free final time as the last decision variable (after every stage)."""
+        if self.free_time:
+            lo, hi = self.problem.task.final_time_bounds
+            self.nlp_builder.variable("tf", self._tf_sym, lo, hi, self.horizon)
+
+    def parameter_vector(
+        self, p: np.ndarray, w: np.ndarray | None = None, r: np.ndarray | None = None
+    ) -> np.ndarray:
+        m = self.problem.model
+        if w is None or r is None:
+            w_s, r_s = signal_grid(self.problem, self.grid())
+            w = w_s if w is None else w
+            r = r_s if r is None else r
+        w = np.asarray(w, dtype=float).reshape(self.N + 1, m.nw)
+        r = np.asarray(r, dtype=float).reshape(self.N + 1, self.problem.nr)
+        return np.concatenate([np.asarray(p, dtype=float), w.ravel(), r.ravel()])
+
+    def resolve_parameters(self, parameters: Any) -> np.ndarray:
+        """Nominal parameters, a mapping of overrides, a ParameterSet or an array."""
+        if parameters is None:
+            return self.problem.p
+        if isinstance(parameters, Mapping):
+            return self.problem.parameters.replace(**dict(parameters)).as_array()
+        arr = np.asarray(parameters, dtype=float).ravel()
+        if arr.shape != (self.problem.model.np,) or not np.all(np.isfinite(arr)):
+            raise ValueError(
+                f"parameters = {parameters!r} must be {self.problem.model.np} finite numbers "
+                f"({', '.join(self.problem.model.parameter_names)})"
+            )
+        return arr
+
+    def solve(
+        self,
+        x0: np.ndarray | Sequence[float] | None = None,
+        parameters: Any = None,
+        guess: OCPSolution | np.ndarray | None = None,
+        signals: tuple[np.ndarray, np.ndarray] | None = None,
+        lam: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> OCPSolution:
+        """Solve from ``x0`` (default: the task's) with ``parameters`` (default: nominal).
+
+        ``guess`` is a previous solution of this transcription or a primal vector (warm start,
+        multipliers included when ``guess`` is a solution); ``signals`` the ``(w, r)`` values
+        on the control grid.
+        """
+        m = self.problem.model
+        x0 = self.problem.x0 if x0 is None else np.asarray(x0, dtype=float).ravel()
+        if x0.shape != (m.nx,) or not np.all(np.isfinite(x0)):
+            raise ValueError(f"x0 = {x0!r} must be {m.nx} finite numbers ({m.state_names})")
+        p = self.resolve_parameters(parameters)
+        w, r = signals if signals is not None else signal_grid(self.problem, self.grid())
+        pvec = self.parameter_vector(p, w, r)
+        lbw, ubw = self._lbw.copy(), self._ubw.copy()
+        idx0 = self.nlp_builder.slices["x"][0]
+        lbw[idx0] = x0
+        ubw[idx0] = x0
+        args: dict[str, Any] = {
+            "lbx": lbw,
+            "ubx": ubw,
+            "lbg": self._lbg,
+            "ubg": self._ubg,
+            "p": pvec,
+        }
+        if isinstance(guess, OCPSolution):
+            args["x0"] = guess.raw["x"]
+            if lam is None and "lam_x" in guess.raw:
+                lam = (guess.raw["lam_x"], guess.raw["lam_g"])
+        elif guess is not None:
+            args["x0"] = np.asarray(guess, dtype=float)
+        else:
+            args["x0"] = self._guess(x0, p, np.asarray(w), np.asarray(r))
+        args["x0"] = np.clip(args["x0"], lbw, ubw)
+        if lam is not None:
+            args["lam_x0"], args["lam_g0"] = lam
+        res, stats, message, seconds = run_solver(self._solver, args, self.name)
+        return self._solution(res, stats, message, seconds)
+
+    def _solution(self, res, stats, message, seconds) -> OCPSolution:
+        m, b = self.problem.model, self.nlp_builder
+        if res is None:
+            nan = math.nan
+            return OCPSolution(
+                False,
+                "error",
+                message,
+                nan,
+                self.grid(),
+                np.full((self.N + 1, m.nx), nan),
+                np.full((self.N, m.nu), nan),
+                nan,
+                0,
+                seconds,
+                self.name,
+                self.nlp_size,
+                stats,
+            )
+        wopt = res["x"]
+        tf = float(wopt[b.slices["tf"][0]][0]) if self.free_time else self.horizon
+        objective = -self.problem.task.sign * float(res["f"][0])
+        extra = self._points(wopt, tf)
+        success = bool(stats.get("success", False)) and bool(np.all(np.isfinite(wopt)))
+        status = str(stats.get("return_status", "unknown"))
+        if status.lstrip("-").isdigit():  # fatrop reports a number
+            status = (
+                f"Solve_Succeeded ({self.solver_name} {status})"
+                if success
+                else (f"{self.solver_name} return code {status}")
+            )
+        return OCPSolution(
+            success=success,
+            status=status,
+            message=message,
+            objective=objective,
+            t=self.grid(tf),
+            x=b.extract("x", wopt),
+            u=b.extract("u", wopt)[:, : m.nu] if "u" in b.slices else np.zeros((self.N, 0)),
+            tf=tf,
+            iterations=iterations_of(stats),
+            wall_time=seconds,
+            method=self.name,
+            nlp_size=self.nlp_size,
+            stats=stats,
+            raw=res,
+            **extra,
+        )
+
+    # ---- warm starts ------------------------------------------------------------------------
+    def stage_length(self) -> tuple[int, int]:
+        """Variables and constraints per stage (equal for every stage ``k < N``)."""
+        return self._stage_w, self._stage_g
+
+    def shifted(self, sol: OCPSolution) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Primal and dual vectors of ``sol`` moved one stage ahead (last stage repeated)."""
+        Lw, Lg = self.stage_length()
+        out = []
+        for key, L in (("x", Lw), ("lam_x", Lw), ("lam_g", Lg)):
+            v = sol.raw[key]
+            n_st = self.N * L
+            new = v.copy()
+            new[: n_st - L] = v[L:n_st]
+            out.append(new)
+        return out[0], out[1], out[2]
+
+    def _mark_stages(self, w_before: int, g_before: int) -> None:
+        """Called by subclasses after stage 0 to record the per-stage sizes."""
+        self._stage_w = self.nlp_builder.n - w_before
+        self._stage_g = len(self.nlp_builder.lbg) - g_before
+
+
+def solver_options_for(tr: Transcription, options: Mapping[str, Any] | None) -> dict:
+    return solver_options(tr.solver_name, options, tr.tol)

@@ -1,0 +1,95 @@
+"""Direct multiple shooting on the env's own discrete map.
+
+The NLP's variables are the states on the control grid and the piecewise-constant controls;
+each interval is closed by the simulator's one-interval map, the very map the env steps with
+(closed form where the model has one, else RK4). Its optimum is therefore the optimum of the
+env's own discretised objective: replaying its controls in the env returns the same ``J`` to
+solver tolerance. Path constraints are imposed at the grid points, as the env reports them.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from baselines.ocp import Transcription, control_guess, simulate_guess
+from ocp_envs.core.simulator import Simulator, default_simulator
+from ocp_envs.core.task import Problem
+
+
+class MultipleShooting(Transcription):
+    """Multiple shooting with a :class:`~ocp_envs.core.simulator.Simulator`'s discrete map.
+
+    Args (beyond :class:`~baselines.ocp.Transcription`'s):
+        simulator: the one-interval map; default: the one the env uses,
+            :func:`~ocp_envs.core.simulator.default_simulator`. With a free final time the
+            map is rebuilt for ``h = tf / N`` symbolically.
+    """
+
+    method = "shooting"
+
+    def __init__(
+        self,
+        problem: Problem,
+        n_intervals: int | None = None,
+        simulator: Simulator | None = None,
+        **kwargs: Any,
+    ):
+        self._simulator = simulator
+        super().__init__(problem, n_intervals, **kwargs)
+
+    def _build(self) -> ca.SX:
+        pr, m, b = self.problem, self.problem.model, self.nlp_builder
+        N = self.N
+        tf = self._final_time()
+        sim = self._simulator or default_simulator(m, self.horizon / N)
+        if not self.free_time and abs(sim.dt - self.horizon / N) > 1e-12 * self.horizon:
+            raise ValueError(f"simulator dt = {sim.dt} != horizon / N = {self.horizon / N}")
+        self.simulator = sim
+        h = tf / N  # symbolic with a free final time
+        integrand = pr.lagrange_fun if pr.task.lagrange is not None else None
+        x_lo, x_hi = m.state_bounds
+        u_lo, u_hi = m.control_bounds
+        p = self._p
+        J = 0
+        X = b.variable("x", ca.SX.sym("x_0", m.nx), x_lo, x_hi, 0.0)
+        for k in range(N):
+            w_before, g_before = b.n, len(b.lbg)
+            U = b.variable("u", ca.SX.sym(f"u_{k}", m.nu), u_lo, u_hi, 0.0)
+            xn, q = sim.transition(
+                X,
+                U,
+                self._w_grid[k],
+                self._w_grid[k + 1],
+                p,
+                self._r_grid[k],
+                self._r_grid[k + 1],
+                integrand,
+                dt=h,
+            )
+            J += q
+            # gap-closing constraint first, then the stage's path constraints (fatrop's order)
+            g_path = pr.path_expr(X, U, self._w_grid[k], p, self._r_grid[k], state_bounds=False)
+            X = b.variable("x", ca.SX.sym(f"x_{k + 1}", m.nx), x_lo, x_hi, 0.0)
+            b.equal(X - xn)  # x_{k+1} - F(x_k, u_k), as fatrop expects
+            b.below_zero(g_path)
+            if k == 0:
+                self._mark_stages(w_before, g_before)
+        b.below_zero(pr.path_expr(X, U, self._w_grid[N], p, self._r_grid[N], state_bounds=False))
+        b.below_zero(pr.terminal_expr(X, p))
+        J += pr.mayer_expr(X, p)
+        self._register_final_time()
+        return -pr.task.sign * J
+
+    def _guess(self, x0, p, w, r) -> np.ndarray:
+        b = self.nlp_builder
+        u = np.tile(control_guess(self.problem), (self.N, 1))
+        xs = simulate_guess(self.problem, u, p, x0, self.grid(), w, r)
+        w0 = self._w0.copy()
+        for k, idx in enumerate(b.index("x")):
+            w0[idx] = xs[k]
+        for k, idx in enumerate(b.index("u")):
+            w0[idx] = u[k]
+        return w0
