@@ -92,15 +92,49 @@ class DirectCollocation(Transcription):
             f"/{self.solver_name}"
         )
 
+    def element_function(self, e: int) -> ca.Function:
+        """The collocation equations of element ``e`` of a control interval as a Function
+        ``(x_start, Xc, Uc, h, p, w_k, w_k1, r_k, r_k1) -> (residual, x_end, quad, g_points)``,
+        ``Uc`` the control at each of the ``d`` points (built once, called for every interval)."""
+        pr, m = self.problem, self.problem.model
+        d, M = self.degree, self.elements
+        tau, C, D, B = collocation_coefficients(d, self.scheme)
+        x0, Xc = ca.SX.sym("x0", m.nx), ca.SX.sym("Xc", m.nx * d)
+        Uc, h, p = ca.SX.sym("Uc", m.nu * d), ca.SX.sym("h"), ca.SX.sym("p", m.np)
+        wk, wk1 = ca.SX.sym("wk", m.nw), ca.SX.sym("wk1", m.nw)
+        rk, rk1 = ca.SX.sym("rk", pr.nr), ca.SX.sym("rk1", pr.nr)
+        pts = [x0] + [Xc[j * m.nx : (j + 1) * m.nx] for j in range(d)]
+        res, g, quad = [], [], ca.SX(0.0)
+        for j in range(1, d + 1):
+            s = (e + tau[j]) / M  # position inside the control interval, 0..1
+            wj, rj = (1 - s) * wk + s * wk1, (1 - s) * rk + s * rk1
+            uj = Uc[(j - 1) * m.nu : j * m.nu]
+            xp = sum(C[i, j] * pts[i] for i in range(d + 1))
+            res.append(xp - h * m.rhs_expr(pts[j], uj, wj, p))
+            if pr.task.lagrange is not None:
+                quad += h * B[j] * pr.lagrange_expr(pts[j], uj, wj, p, rj)
+            g.append(pr.path_expr(pts[j], uj, wj, p, rj, state_bounds=False))
+        x_end = sum(D[i] * pts[i] for i in range(d + 1))
+        return ca.Function(
+            f"element_{e}",
+            [x0, Xc, Uc, h, p, wk, wk1, rk, rk1],
+            [ca.vertcat(*res), x_end, quad, ca.vertcat(*g)],
+        )
+
     def _build(self) -> ca.SX:
         pr, m, b = self.problem, self.problem.model, self.nlp_builder
         d, M, N = self.degree, self.elements, self.N
-        tau, C, D, B = collocation_coefficients(d, self.scheme)
         x_lo, x_hi = m.state_bounds
         u_lo, u_hi = m.control_bounds
         tf = self._final_time()
         h = tf / (N * M)
         p = self._p
+        elements = [self.element_function(e) for e in range(M)]
+        path = ca.Function(
+            "path",
+            [m.x, m.u, m.w, m.p, pr.r],
+            [pr.path_expr(m.x, m.u, m.w, m.p, pr.r, state_bounds=False)],
+        )
         J = 0
         X = b.variable("x", ca.SX.sym("x_0", m.nx), x_lo, x_hi, 0.0)
         for k in range(N):
@@ -109,21 +143,24 @@ class DirectCollocation(Transcription):
             rk, rk1 = self._r_grid[k], self._r_grid[k + 1]
             if self.control == "piecewise":
                 U = b.variable("u", ca.SX.sym(f"u_{k}", m.nu), u_lo, u_hi, 0.0)
-                u_at = [U] * d
+                u_elem = [ca.repmat(U, d, 1)] * M
+                u_first = U
             else:
+                n_pts = d * M
                 U = b.variable(
                     "u",
-                    ca.SX.sym(f"u_{k}", m.nu * d * M),
-                    np.tile(u_lo, d * M),
-                    np.tile(u_hi, d * M),
+                    ca.SX.sym(f"u_{k}", m.nu * n_pts),
+                    np.tile(u_lo, n_pts),
+                    np.tile(u_hi, n_pts),
                     0.0,
                 )
-                u_at = [U[i * m.nu : (i + 1) * m.nu] for i in range(d * M)]
+                u_elem = [U[e * d * m.nu : (e + 1) * d * m.nu] for e in range(M)]
+                u_first = U[: m.nu]
             # Stage constraints are collected first and added after the gap-closing constraint
             # x_{k+1} - x_end = 0, the order that fatrop's structure detection needs.
             eqs: list[ca.SX] = []
-            ineqs = [pr.path_expr(X, u_at[0], wk, p, rk, state_bounds=False)]  # at x_k
-            X_start = X
+            ineqs = [path(X, u_first, wk, p, rk)]  # at the grid point x_k
+            start = X
             for e in range(M):
                 Xc = b.variable(
                     "xc",
@@ -132,21 +169,13 @@ class DirectCollocation(Transcription):
                     np.tile(x_hi, d),
                     0.0,
                 )
-                pts = [X] + [Xc[j * m.nx : (j + 1) * m.nx] for j in range(d)]
-                for j in range(1, d + 1):
-                    s = (e + tau[j]) / M  # position inside the control interval, 0..1
-                    wj, rj = (1 - s) * wk + s * wk1, (1 - s) * rk + s * rk1
-                    uj = u_at[e * d + j - 1] if self.control == "points" else U
-                    xp = sum(C[i, j] * pts[i] for i in range(d + 1))
-                    eqs.append(xp - h * m.rhs_expr(pts[j], uj, wj, p))
-                    if pr.task.lagrange is not None:
-                        J += h * B[j] * pr.lagrange_expr(pts[j], uj, wj, p, rj)
-                    ineqs.append(pr.path_expr(pts[j], uj, wj, p, rj, state_bounds=False))
-                x_end = sum(D[i] * pts[i] for i in range(d + 1))
+                res, x_end, quad, g = elements[e](start, Xc, u_elem[e], h, p, wk, wk1, rk, rk1)
+                eqs.append(res)
+                ineqs.append(g)
+                J += quad
                 if e < M - 1:  # element end inside the control interval
-                    X = b.variable("xe", ca.SX.sym(f"xe_{k}_{e}", m.nx), x_lo, x_hi, 0.0)
-                    eqs.append(X - x_end)
-            del X_start
+                    start = b.variable("xe", ca.SX.sym(f"xe_{k}_{e}", m.nx), x_lo, x_hi, 0.0)
+                    eqs.append(start - x_end)
             X = b.variable("x", ca.SX.sym(f"x_{k + 1}", m.nx), x_lo, x_hi, 0.0)
             b.equal(X - x_end)
             for g_eq in eqs:

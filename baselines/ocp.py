@@ -120,6 +120,9 @@ def solver_options(solver: str, options: Mapping[str, Any] | None, tol: float) -
             "tol_du": tol,
             "max_iter": 200,
             "error_on_fail": False,
+            # clip the Hessian's eigenvalues: without it, qrqp stalls on indefinite QPs far
+            # from the optimum (collocation from a naive guess)
+            "convexify_strategy": "eigen-clip",
         }
     else:
         raise ValueError(f"solver = {solver!r} is not supported; allowed: {', '.join(SOLVERS)}")

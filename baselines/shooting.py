@@ -49,7 +49,16 @@ class MultipleShooting(Transcription):
             raise ValueError(f"simulator dt = {sim.dt} != horizon / N = {self.horizon / N}")
         self.simulator = sim
         h = tf / N  # symbolic with a free final time
+        # the one-interval map as a Function with the step length as input, built once
+        xs, us, ps = ca.SX.sym("x", m.nx), ca.SX.sym("u", m.nu), ca.SX.sym("p", m.np)
+        w0, w1 = ca.SX.sym("w0", m.nw), ca.SX.sym("w1", m.nw)
+        r0, r1, hs = ca.SX.sym("r0", pr.nr), ca.SX.sym("r1", pr.nr), ca.SX.sym("h")
         integrand = pr.lagrange_fun if pr.task.lagrange is not None else None
+        step = ca.Function(
+            "step",
+            [xs, us, w0, w1, ps, r0, r1, hs],
+            list(sim.transition(xs, us, w0, w1, ps, r0, r1, integrand, dt=hs)),
+        )
         x_lo, x_hi = m.state_bounds
         u_lo, u_hi = m.control_bounds
         p = self._p
@@ -58,7 +67,7 @@ class MultipleShooting(Transcription):
         for k in range(N):
             w_before, g_before = b.n, len(b.lbg)
             U = b.variable("u", ca.SX.sym(f"u_{k}", m.nu), u_lo, u_hi, 0.0)
-            xn, q = sim.transition(
+            xn, q = step(
                 X,
                 U,
                 self._w_grid[k],
@@ -66,8 +75,7 @@ class MultipleShooting(Transcription):
                 p,
                 self._r_grid[k],
                 self._r_grid[k + 1],
-                integrand,
-                dt=h,
+                h,
             )
             J += q
             # gap-closing constraint first, then the stage's path constraints (fatrop's order)

@@ -249,6 +249,29 @@ class Problem:
     def nr(self) -> int:
         return len(self.task.references)
 
+    def fingerprint(self) -> str:
+        """A hash of everything that defines the problem (equations, numbers, options), stable
+        across processes: for caches and provenance."""
+        import hashlib
+
+        m, t = self.model, self.task
+        x, u, w, p, r = m.x, m.u, m.w, m.p, self.r
+        parts = [
+            m.describe(),
+            str(m.rhs_expr(x, u, w, p)),
+            str(m.output_expr(x, u, p)),
+            str(self.mayer_expr(x, p)),
+            str(self.lagrange_expr(x, u, w, p, r)),
+            str(self.path_expr(x, u, w, p, r)),
+            str(self.terminal_expr(x, p)),
+            repr(dict(self.parameters)),
+            repr((t.name, t.horizon, t.n_steps, t.sense, dict(t.initial_state),
+                  dict(t.initial_state_std), dict(t.measurement_noise_std),
+                  t.parameter_perturbation, t.perturbed, t.observe_time, t.final_time_bounds,
+                  t.reference_names, t.signals is not None)),
+        ]
+        return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:16]
+
     def time_grid(self) -> np.ndarray:
         """The ``n_steps + 1`` control-grid times ``k * dt``."""
         return np.linspace(0.0, self.task.horizon, self.task.n_steps + 1)
