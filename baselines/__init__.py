@@ -6,6 +6,6 @@ harness can run any of them: ``reset(seed)`` before an episode, then
 (random, constant); the optimal-control baselines build on the ``problem`` an env exposes.
 """
 
-from baselines.simple import ConstantPolicy, RandomPolicy
+from baselines.simple import ConstantPolicy, OpenLoopPolicy, RandomPolicy
 
-__all__ = ["ConstantPolicy", "RandomPolicy"]
+__all__ = ["ConstantPolicy", "OpenLoopPolicy", "RandomPolicy"]

@@ -55,3 +55,27 @@ class ConstantPolicy:
 
     def predict(self, obs: np.ndarray, state: Any = None, **_: Any) -> tuple[np.ndarray, Any]:
         return self.action.copy(), state
+
+
+class OpenLoopPolicy:
+    """Replays a fixed control sequence (e.g. an optimal open-loop solution), one per step."""
+
+    name = "open-loop"
+
+    def __init__(self, controls: np.ndarray, name: str = "open-loop"):
+        u = np.asarray(controls, dtype=float)
+        if u.ndim != 2 or not np.all(np.isfinite(u)):
+            raise ValueError(f"controls must be a finite (steps, nu) array, got shape {u.shape}")
+        self.controls = u
+        self.name = name
+        self._k = 0
+
+    def reset(self, seed: int | None = None) -> None:
+        self._k = 0
+
+    def predict(self, obs: np.ndarray, state: Any = None, **_: Any) -> tuple[np.ndarray, Any]:
+        if self._k >= len(self.controls):
+            raise RuntimeError(f"open-loop sequence of {len(self.controls)} steps is exhausted")
+        u = self.controls[self._k]
+        self._k += 1
+        return u.copy(), state

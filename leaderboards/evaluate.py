@@ -50,6 +50,7 @@ class Summary:
     policy: str
     env_id: str
     episodes: tuple[Episode, ...]
+    sense: str = "max"  # of the env's objective
 
     @property
     def objectives(self) -> np.ndarray:
@@ -112,4 +113,4 @@ def evaluate(
         episodes = tuple(run_episode(env, policy, s) for s in seeds)
     finally:
         env.close()
-    return Summary(policy.name, env_id, episodes)
+    return Summary(policy.name, env_id, episodes, env.unwrapped.problem.task.sense)

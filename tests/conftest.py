@@ -10,6 +10,12 @@ import pytest
 import ocp_envs  # noqa: F401
 
 
+@pytest.fixture(autouse=True)
+def _private_cache(tmp_path, monkeypatch):
+    """Certified references are cached in a per-test folder, never in the user's home."""
+    monkeypatch.setenv("OCP_ENVS_CACHE", str(tmp_path / "cache"))
+
+
 @pytest.fixture
 def env():
     e = gym.make("ocp_envs/BatchReactor-v0")

@@ -265,10 +265,23 @@ class Problem:
             str(self.path_expr(x, u, w, p, r)),
             str(self.terminal_expr(x, p)),
             repr(dict(self.parameters)),
-            repr((t.name, t.horizon, t.n_steps, t.sense, dict(t.initial_state),
-                  dict(t.initial_state_std), dict(t.measurement_noise_std),
-                  t.parameter_perturbation, t.perturbed, t.observe_time, t.final_time_bounds,
-                  t.reference_names, t.signals is not None)),
+            repr(
+                (
+                    t.name,
+                    t.horizon,
+                    t.n_steps,
+                    t.sense,
+                    dict(t.initial_state),
+                    dict(t.initial_state_std),
+                    dict(t.measurement_noise_std),
+                    t.parameter_perturbation,
+                    t.perturbed,
+                    t.observe_time,
+                    t.final_time_bounds,
+                    t.reference_names,
+                    t.signals is not None,
+                )
+            ),
         ]
         return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:16]
 
