@@ -33,14 +33,34 @@ class Policy(Protocol):
 
 @dataclass(frozen=True)
 class Episode:
-    """What one episode scored."""
+    """What one episode scored.
+
+    ``max_violation`` is the largest ``g > 0`` seen (path constraints every step, terminal ones
+    at the end); ``integrated_violation`` the sum over steps of ``dt * sum_i max(0, g_i)`` of the
+    path constraints plus the terminal violations. Step times are the controller's ``predict``.
+    """
 
     seed: int
     objective: float
     episode_return: float
     max_violation: float
+    integrated_violation: float
     steps: int
-    seconds_per_step: float
+    step_seconds: tuple[float, ...]
+    trajectory: dict[str, Any] | None = None
+    parameters: dict[str, float] | None = None
+
+    @property
+    def seconds_per_step(self) -> float:
+        return float(np.mean(self.step_seconds)) if self.step_seconds else 0.0
+
+    @property
+    def step_seconds_median(self) -> float:
+        return float(np.median(self.step_seconds)) if self.step_seconds else 0.0
+
+    @property
+    def step_seconds_p95(self) -> float:
+        return float(np.percentile(self.step_seconds, 95)) if self.step_seconds else 0.0
 
 
 @dataclass(frozen=True)
@@ -81,23 +101,66 @@ def violation(constraints: dict[str, float], final: bool) -> float:
     )
 
 
-def run_episode(env: gym.Env, policy: Policy, seed: int) -> Episode:
-    """One episode from ``reset(seed=seed)`` to its end."""
+def _positive_sum(constraints: dict[str, float], final: bool) -> tuple[float, float]:
+    """(sum of path violations, sum of terminal violations counted when ``final``)."""
+    path = term = 0.0
+    for k, v in constraints.items():
+        if v > 0.0:
+            if k.startswith("terminal:"):
+                term += v if final else 0.0
+            else:
+                path += v
+    return path, term
+
+
+def run_episode(env: gym.Env, policy: Policy, seed: int, record: bool = False) -> Episode:
+    """One episode from ``reset(seed=seed)`` to its end; ``record`` keeps the trajectory."""
     policy.reset(seed)
     obs, info = env.reset(seed=seed)
+    base = env.unwrapped
+    dt = base.problem.task.dt
     worst = max(0.0, violation(info["constraints"], final=False))
-    total, steps, busy = 0.0, 0, 0.0
+    integrated = 0.0
+    total, steps, times = 0.0, 0, []
+    xs, us, ts = [base.state.tolist()], [], [0.0]
     done = False
     while not done:
         t0 = time.perf_counter()
         action, _ = policy.predict(obs, deterministic=True)
-        busy += time.perf_counter() - t0
+        times.append(time.perf_counter() - t0)
         obs, reward, terminated, truncated, info = env.step(action)
         total += float(reward)
         steps += 1
         done = terminated or truncated
-        worst = max(worst, violation(info["constraints"], final=done))
-    return Episode(seed, float(info["objective"]), total, float(worst), steps, busy / steps)
+        cons = info["constraints"]
+        worst = max(worst, violation(cons, final=done))
+        path, term = _positive_sum(cons, final=done)
+        integrated += dt * path + term
+        if record:
+            xs.append(base.state.tolist())
+            us.append(np.asarray(action, dtype=float).ravel().tolist())
+            ts.append(float(info["time"]))
+    traj = None
+    if record:
+        m = base.problem.model
+        traj = {
+            "t": ts,
+            "x": xs,
+            "u": us,
+            "states": list(m.state_names),
+            "controls": list(m.control_names),
+        }
+    return Episode(
+        seed,
+        float(info["objective"]),
+        total,
+        float(worst),
+        float(integrated),
+        steps,
+        tuple(times),
+        traj,
+        dict(base.parameters),
+    )
 
 
 def evaluate(

@@ -62,10 +62,70 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     return 0 if ref.success else 1
 
 
-def _cmd_leaderboard(args: argparse.Namespace) -> int:
-    from leaderboards.quick import main as quick
+def budget_note(budget: str, env_ids: Sequence[str]) -> str:
+    """The RL training budgets of a sweep, read from the hyperparameter files."""
+    from pathlib import Path
 
-    return quick(episodes=args.episodes, env_ids=args.env)
+    import yaml
+
+    key = "n_timesteps" if budget == "full" else "quick_n_timesteps"
+    folder = Path(__file__).resolve().parent.parent / "baselines" / "rl" / "hyperparams"
+    parts = []
+    for algo in ("ppo", "sac", "td3"):
+        path = folder / f"{algo}.yml"
+        if not path.is_file():
+            continue
+        data = yaml.safe_load(path.read_text()) or {}
+        for env_id in env_ids:
+            hp = data.get(env_id) or data.get("default") or {}
+            if key in hp:
+                parts.append(f"{algo.upper()} {int(float(hp[key])):,} env steps")
+    where = f"`{key}` of baselines/rl/hyperparams/*.yml"
+    return f"{budget} ({', '.join(parts)} per training seed, 3 seeds; {where})"
+
+
+def _cmd_leaderboard(args: argparse.Namespace) -> int:
+    import shlex
+
+    from leaderboards.evaluate import EVAL_SEEDS
+    from leaderboards.report import print_table, render
+    from leaderboards.sweep import run_sweep
+    from ocp_envs.registry import env_ids
+
+    if args.episodes < 1:
+        raise ValueError(f"--episodes {args.episodes} must be >= 1")
+    seeds = (
+        EVAL_SEEDS[: args.episodes]
+        if args.episodes <= len(EVAL_SEEDS)
+        else tuple(range(1000, 1000 + args.episodes))
+    )
+    db = args.db or f"results-{args.budget}.sqlite"
+    entries = [e for part in (args.entries or []) for e in part.split(",") if e] or None
+    store = run_sweep(
+        args.env or env_ids(),
+        entries,
+        budget=args.budget,
+        db=db,
+        resume=args.resume,
+        backend=args.backend,
+        workers=args.workers,
+        address=args.address,
+        seeds=seeds,
+        work_dir=args.work_dir,
+    )
+    command = "ocp-envs " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    readme, index, scores = render(
+        store,
+        args.report_dir or f"leaderboard-{args.budget}",
+        command,
+        budget_note(args.budget, args.env or env_ids()),
+    )
+    print_table(scores, "nominal")
+    print_table(scores, "robust")
+    print(f"\nreport: {readme} and {index}; results: {store.url}")
+    if args.export:
+        print(f"exported {store.export(args.export)}")
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -84,9 +144,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--solver", default="ipopt", help="NLP solver (ipopt, fatrop, sqp-qrqp, ...)")
     p.add_argument("--no-cache", action="store_true", help="recompute, do not read or write")
     p.set_defaults(func=_cmd_solve)
-    p = sub.add_parser("leaderboard", help="evaluate the reference policies on every env")
-    p.add_argument("--episodes", type=int, default=10, help="evaluation episodes per entry")
+    p = sub.add_parser("leaderboard", help="run the sweep, score every entry, write the report")
+    p.add_argument(
+        "--budget",
+        choices=("quick", "full"),
+        default="quick",
+        help="RL training budget (see baselines/rl/hyperparams)",
+    )
+    p.add_argument("--episodes", type=int, default=10, help="evaluation episodes per job")
     p.add_argument("--env", action="append", help="env id (repeatable; default: all)")
+    p.add_argument(
+        "--entries",
+        action="append",
+        help="comma-separated entries (default: all; see leaderboards/entries.py)",
+    )
+    p.add_argument("--db", help="results file or SQLAlchemy URL (default results-BUDGET.sqlite)")
+    p.add_argument("--resume", action="store_true", help="continue a sweep in --db")
+    p.add_argument("--backend", choices=("local", "ray"), default="local")
+    p.add_argument("--address", help="Ray cluster address (with --backend ray)")
+    p.add_argument("--workers", type=int, default=2, help="parallel jobs")
+    p.add_argument("--work-dir", default="runs", help="where trained models go")
+    p.add_argument(
+        "--report-dir", help="where README.md, index.html, figures go (default leaderboard-BUDGET)"
+    )
+    p.add_argument("--export", help="also export the episode rows to this .csv or .json")
     p.set_defaults(func=_cmd_leaderboard)
     return parser
 
@@ -95,7 +176,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
-    except (ValueError, TypeError) as exc:
+    except (ValueError, TypeError, RuntimeError) as exc:
         print(f"ocp-envs: error: {exc}", file=sys.stderr)
         return 2
 

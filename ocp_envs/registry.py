@@ -19,6 +19,7 @@ class EnvInfo:
     entry_point: str
     summary: str
     reference: str  # the reference value of the default configuration, with its source
+    robust_kwargs: dict | None = None  # the env arguments of the robustness (test) split
 
 
 ENVS: tuple[EnvInfo, ...] = (
@@ -27,6 +28,7 @@ ENVS: tuple[EnvInfo, ...] = (
         entry_point="ocp_envs.plants.batch_reactor.env:BatchReactorEnv",
         summary="batch reactor A->B, A->C: maximise x2(tf) with 20 piecewise-constant controls",
         reference="J* = 0.5732976 (N = 20; MODELS.md §1 [V])",
+        robust_kwargs={"parameter_perturbation": 0.2},
     ),
 )
 

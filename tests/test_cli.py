@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 
@@ -16,22 +17,53 @@ def test_list_prints_every_env_with_sizes_and_reference(capsys):
     assert "0.5732976" in line
 
 
-def test_leaderboard_runs_and_scores_from_info(capsys):
-    assert main(["leaderboard", "--episodes", "2"]) == 0
+def test_leaderboard_runs_scores_and_reports(capsys, tmp_path):
+    db = tmp_path / "r.sqlite"
+    args = [
+        "leaderboard",
+        "--episodes",
+        "2",
+        "--entries",
+        "certified-optimum,constant,random",
+        "--db",
+        str(db),
+        "--report-dir",
+        str(tmp_path / "rep"),
+        "--workers",
+        "1",
+        "--export",
+        str(tmp_path / "rows.csv"),
+    ]
+    assert main(args) == 0
     out = capsys.readouterr().out
     # the constant policy u = 2.5 over tf = 1: x2(tf) = (1 - e^{-5.625}) / 2.25, closed form
-    import math
-
     expected = (1 - math.exp(-(2.5 + 0.5 * 2.5**2))) / (1 + 0.5 * 2.5)
-    row = next(ln for ln in out.splitlines() if ln.strip().startswith("constant u="))
-    assert abs(float(row.split()[2]) - expected) < 1e-7
-    assert "random" in out
+    nominal = out.split("(robust split)")[0]
+    row = next(ln.split() for ln in nominal.splitlines() if ln.strip().startswith("constant"))
+    assert abs(float(row[1]) - expected) < 1e-7
+    opt = next(ln.split() for ln in nominal.splitlines() if ln.strip().startswith("certified-"))
+    rnd = next(ln.split() for ln in nominal.splitlines() if ln.strip().startswith("random"))
+    assert opt[3] == "100.00" and rnd[3] == "0.00"
+    readme = (tmp_path / "rep" / "README.md").read_text()
+    assert "| 1 | certified-optimum |" in readme and "command: `ocp-envs" in readme
+    assert (tmp_path / "rows.csv").read_text().count("\n") == 1 + 3 * 2 * 2  # header + rows
+    # a second run without --resume refuses to mix into the file; with it, nothing to do
+    assert main(args) == 2
+    assert "--resume" in capsys.readouterr().err
+    assert main([*args, "--resume"]) == 0
+    assert "0 jobs to run (3 already done)" in capsys.readouterr().out
 
 
-def test_unknown_env_is_a_clear_error(capsys):
-    assert main(["leaderboard", "--env", "ocp_envs/Nope-v0"]) == 2
+def test_clear_errors(capsys, tmp_path):
+    assert main(["leaderboard", "--env", "ocp_envs/Nope-v0", "--db", str(tmp_path / "a")]) == 2
     err = capsys.readouterr().err
     assert "unknown env id 'ocp_envs/Nope-v0'" in err and "BatchReactor-v0" in err
+    assert main(["leaderboard", "--entries", "dqn", "--db", str(tmp_path / "b")]) == 2
+    assert "unknown entry or algorithm 'dqn'" in capsys.readouterr().err
+    bad = tmp_path / "corrupt.sqlite"
+    bad.write_bytes(b"this is not a database")
+    assert main(["leaderboard", "--entries", "random", "--db", str(bad)]) == 2
+    assert "not a results database" in capsys.readouterr().err
 
 
 def test_console_script_entry_point():

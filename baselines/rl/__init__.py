@@ -1,0 +1,39 @@
+"""Reinforcement-learning baselines: stable-baselines3 agents trained on the project's envs.
+
+The agents are what the leaderboard measures against the certified optimum, so everything that
+decides their score is fixed and recorded: hyperparameters come from versioned YAML files in the
+rl-zoo3 layout (``hyperparams/ppo.yml``, ``sac.yml``, ``td3.yml``), training is seeded end to end,
+and each run writes the model, the observation-normalisation statistics and a ``config.json``
+(algorithm, env, hyperparameters used, seed, versions, git revision, timestamps) last.
+
+- :func:`train` trains one agent (``budget="full"`` or ``"quick"``) and returns a
+  :class:`TrainResult` with the learning curve of the true objective ``info["objective"]``;
+- :class:`RLPolicy` loads a finished run as a policy of the project's interface (``name``,
+  ``reset(seed)``, ``predict(obs) -> (action, state)``) that takes raw observations and returns
+  actions in the env's own units;
+- :func:`load_hyperparams` reads one entry of the YAML files.
+
+Needs the ``rl`` extra (stable-baselines3, torch; tensorboard optional).
+"""
+
+from baselines.rl.policy import RLPolicy
+from baselines.rl.train import (
+    ALGOS,
+    BUDGETS,
+    TrainResult,
+    hyperparams_file,
+    load_hyperparams,
+    make_training_env,
+    train,
+)
+
+__all__ = [
+    "ALGOS",
+    "BUDGETS",
+    "RLPolicy",
+    "TrainResult",
+    "hyperparams_file",
+    "load_hyperparams",
+    "make_training_env",
+    "train",
+]

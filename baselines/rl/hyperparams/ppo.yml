@@ -1,0 +1,45 @@
+# PPO hyperparameters of ocp-envs (stable-baselines3), rl-zoo3 layout: top-level key = env id.
+# version: 1 (2026-12-13)
+#
+# Budget: n_timesteps is the full leaderboard's training budget per seed, in env steps (control
+# steps, summed over the n_envs copies); quick_n_timesteps (ours, not rl-zoo3's) is the quick
+# leaderboard's, sized to finish in about a minute on 2 CPU cores. Changing any value here
+# changes the leaderboard: bump the version line and say why.
+#
+# BatchReactor-v0: 20 steps per episode, reward = increase of x2, return = J in [0, 0.5733]. The
+# return must equal the objective, so gamma is close to 1 (0.999: the last reward of an episode
+# is weighted 0.981). Observations (x1, x2, t) lie in [0, 1]; VecNormalize standardises them
+# (observations only: the reward stays the objective's increment).
+ocp_envs/BatchReactor-v0:
+  n_timesteps: !!float 2e5
+  quick_n_timesteps: 10000
+  policy: 'MlpPolicy'
+  n_envs: 4
+  normalize: true
+  n_steps: 256
+  batch_size: 64
+  n_epochs: 10
+  gamma: 0.999
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  ent_coef: 0.0
+  clip_range: 0.2
+  max_grad_norm: 0.5
+  policy_kwargs: "dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+
+# For envs without an entry of their own: SB3's defaults for continuous control, gamma near 1.
+default:
+  n_timesteps: !!float 2e5
+  quick_n_timesteps: 10000
+  policy: 'MlpPolicy'
+  n_envs: 4
+  normalize: true
+  n_steps: 512
+  batch_size: 64
+  n_epochs: 10
+  gamma: 0.999
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  ent_coef: 0.0
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=dict(pi=[64, 64], vf=[64, 64]))"

@@ -1,0 +1,42 @@
+# SAC hyperparameters of ocp-envs (stable-baselines3), rl-zoo3 layout: top-level key = env id.
+# version: 1 (2026-12-13)
+#
+# Budget: n_timesteps is the full leaderboard's training budget per seed, in env steps (control
+# steps); quick_n_timesteps (ours, not rl-zoo3's) is the quick leaderboard's, sized to finish in
+# about a minute on 2 CPU cores (SAC makes one gradient step per env step). Changing any value
+# here changes the leaderboard: bump the version line and say why.
+#
+# BatchReactor-v0: 20 steps per episode, reward = increase of x2, return = J in [0, 0.5733];
+# gamma close to 1 so that the return is the objective.
+ocp_envs/BatchReactor-v0:
+  n_timesteps: !!float 1e5
+  quick_n_timesteps: 5000
+  policy: 'MlpPolicy'
+  normalize: false
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  learning_starts: 500
+  batch_size: 256
+  tau: 0.01
+  gamma: 0.999
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: 'auto'
+  policy_kwargs: "dict(net_arch=[64, 64])"
+
+# For envs without an entry of their own: rl-zoo3's usual SAC set-up, gamma near 1.
+default:
+  n_timesteps: !!float 1e5
+  quick_n_timesteps: 5000
+  policy: 'MlpPolicy'
+  normalize: false
+  learning_rate: !!float 3e-4
+  buffer_size: 300000
+  learning_starts: 1000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.999
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: 'auto'
+  policy_kwargs: "dict(net_arch=[256, 256])"

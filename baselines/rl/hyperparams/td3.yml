@@ -1,0 +1,45 @@
+# TD3 hyperparameters of ocp-envs (stable-baselines3), rl-zoo3 layout: top-level key = env id.
+# version: 1 (2026-12-13)
+#
+# Budget: n_timesteps is the full leaderboard's training budget per seed, in env steps (control
+# steps); quick_n_timesteps (ours, not rl-zoo3's) is the quick leaderboard's, sized to finish in
+# about a minute on 2 CPU cores. Changing any value here changes the leaderboard: bump the
+# version line and say why.
+#
+# BatchReactor-v0: 20 steps per episode, reward = increase of x2, return = J in [0, 0.5733];
+# gamma close to 1 so that the return is the objective. Actions are rescaled to [-1, 1], so
+# noise_std is relative to half the action range (0.1 -> 0.25 in units of u).
+ocp_envs/BatchReactor-v0:
+  n_timesteps: !!float 1e5
+  quick_n_timesteps: 5000
+  policy: 'MlpPolicy'
+  normalize: false
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  learning_starts: 500
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.999
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: 'normal'
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[64, 64])"
+
+# For envs without an entry of their own: rl-zoo3's usual TD3 set-up, gamma near 1.
+default:
+  n_timesteps: !!float 1e5
+  quick_n_timesteps: 5000
+  policy: 'MlpPolicy'
+  normalize: false
+  learning_rate: !!float 1e-3
+  buffer_size: 200000
+  learning_starts: 1000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.999
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: 'normal'
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"

@@ -1,0 +1,688 @@
+"""Train a stable-baselines3 agent on one of the project's envs, seeded and fully recorded.
+
+Hyperparameters come from ``hyperparams/<algo>.yml`` (rl-zoo3 layout: one top-level entry per env
+id, plus a ``default`` entry used for envs without their own; see :func:`load_hyperparams`).
+Keys of an entry that are not arguments of the algorithm:
+
+| key | meaning |
+|---|---|
+| ``n_timesteps`` | the full leaderboard's budget, in env steps (control steps, all ``n_envs`` together) |
+| ``quick_n_timesteps`` | the quick leaderboard's budget (ours; rl-zoo3 has no such key) |
+| ``policy`` | the SB3 policy, ``'MlpPolicy'`` |
+| ``n_envs`` | parallel copies of the env in the ``DummyVecEnv`` (default 1) |
+| ``normalize`` | ``true``/``false`` or a dict (or its string) of ``VecNormalize`` arguments; observations only unless ``norm_reward`` is set |
+| ``policy_kwargs`` | a string such as ``"dict(net_arch=[64, 64], activation_fn=nn.Tanh)"`` (as rl-zoo3), or a mapping |
+| ``env_kwargs`` | arguments of ``gym.make`` for training |
+| ``noise_type``, ``noise_std`` | action noise of TD3/SAC: ``'normal'`` or ``'ornstein-uhlenbeck'`` |
+
+Every other key is passed to the algorithm's constructor (unknown ones are rejected with the
+allowed ones named); ``learning_rate`` and ``clip_range`` may be ``'lin_<value>'`` for a linear
+decay to 0, as in rl-zoo3.
+
+The training env is ``gym.make(env_id, **env_kwargs)`` -> ``RescaleAction`` to [-1, 1] ->
+``Monitor`` -> ``DummyVecEnv`` (-> ``VecNormalize``), seeded through the model's seed. The run
+directory receives ``model.zip``, ``vecnormalize.pkl`` (when normalising), ``episodes.csv``
+(every training episode: env steps at its end, return, objective), TensorBoard logs under
+``tb/`` and, written last and atomically, ``config.json``: a directory without ``config.json``
+holds an unfinished run.
+"""
+
+from __future__ import annotations
+
+import ast
+import contextlib
+import csv
+import inspect
+import json
+import math
+import os
+import platform
+import re
+import subprocess
+import tempfile
+import time
+import warnings
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from importlib.util import find_spec
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import stable_baselines3
+import torch
+import yaml
+from gymnasium.wrappers import RescaleAction
+from stable_baselines3 import PPO, SAC, TD3
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+from stable_baselines3.common.utils import LinearSchedule
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
+
+import ocp_envs
+
+ALGOS: tuple[str, ...] = ("ppo", "sac", "td3")
+"""The algorithms with a hyperparameter file."""
+
+ALGO_CLASSES: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
+
+BUDGETS: tuple[str, ...] = ("full", "quick")
+"""``full``: the entry's ``n_timesteps``; ``quick``: its ``quick_n_timesteps``."""
+
+HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
+DEFAULT_ENTRY = "default"
+"""The entry of a hyperparameter file used for an env that has none of its own."""
+
+CONFIG_NAME = "config.json"
+MODEL_NAME = "model.zip"
+VECNORM_NAME = "vecnormalize.pkl"
+EPISODES_NAME = "episodes.csv"
+CONFIG_FORMAT = 1
+"""Version of the layout of ``config.json`` (``RLPolicy`` checks it)."""
+
+CURVE_POINTS = 50
+"""The learning curve has about this many points, evenly spaced in env steps."""
+CURVE_WINDOW = 20
+"""Each point of the learning curve averages the last this many finished episodes."""
+
+# keys of an entry that are ours / rl-zoo3's and not arguments of the algorithm
+_ENTRY_KEYS = frozenset(
+    {
+        "n_timesteps",
+        "quick_n_timesteps",
+        "policy",
+        "n_envs",
+        "normalize",
+        "policy_kwargs",
+        "env_kwargs",
+        "noise_type",
+        "noise_std",
+    }
+)
+# constructor arguments that train() sets itself
+_RESERVED_KWARGS = frozenset(
+    {"self", "policy", "env", "seed", "verbose", "tensorboard_log", "device", "_init_setup_model"}
+)
+_NOISE_TYPES = ("normal", "ornstein-uhlenbeck")
+_VERSION_RE = re.compile(r"^#\s*version:\s*(.+?)\s*$", re.MULTILINE)
+
+
+# ---- hyperparameters ---------------------------------------------------------------------------
+def _check_algo(algo: str) -> str:
+    if not isinstance(algo, str) or algo.lower() not in ALGOS:
+        raise ValueError(f"unknown algorithm {algo!r}; allowed: {', '.join(ALGOS)}")
+    return algo.lower()
+
+
+def hyperparams_file(algo: str) -> Path:
+    """The YAML file with the hyperparameters of ``algo`` (one of :data:`ALGOS`)."""
+    return HYPERPARAMS_DIR / f"{_check_algo(algo)}.yml"
+
+
+def _read_file(algo: str) -> tuple[dict[str, Any], str]:
+    path = hyperparams_file(algo)
+    text = path.read_text(encoding="utf-8")
+    data = yaml.safe_load(text)
+    if not isinstance(data, dict):
+        raise ValueError(f"{path} must map env ids to hyperparameter entries")
+    m = _VERSION_RE.search(text)
+    return data, (m.group(1) if m else "unversioned")
+
+
+def _entry(algo: str, env_id: str) -> tuple[dict[str, Any], dict[str, str]]:
+    """The entry for ``env_id`` and where it came from (file, version, entry name)."""
+    algo = _check_algo(algo)
+    data, version = _read_file(algo)
+    if env_id in data:
+        name = env_id
+    elif env_id in gym.registry and DEFAULT_ENTRY in data:
+        name = DEFAULT_ENTRY
+    else:
+        known = sorted(k for k in data if k != DEFAULT_ENTRY)
+        why = "is not a registered env" if env_id not in gym.registry else "has no entry"
+        raise ValueError(
+            f"env id {env_id!r} {why} in {hyperparams_file(algo).name} and there is no "
+            f"'{DEFAULT_ENTRY}' entry to fall back to; entries: {', '.join(known)}"
+        )
+    entry = data[name]
+    if not isinstance(entry, dict):
+        raise ValueError(f"entry {name!r} of {hyperparams_file(algo).name} must be a mapping")
+    source = {
+        "file": f"baselines/rl/hyperparams/{algo}.yml",
+        "version": version,
+        "entry": name,
+    }
+    return dict(entry), source
+
+
+def load_hyperparams(algo: str, env_id: str) -> dict[str, Any]:
+    """The hyperparameters of ``algo`` for ``env_id``, as written in ``hyperparams/<algo>.yml``.
+
+    An env without its own entry gets the file's ``default`` entry, as long as ``env_id`` is a
+    registered Gymnasium env (``config.json`` of a run records which entry was used).
+
+    Raises:
+        ValueError: ``algo`` is not one of :data:`ALGOS`, or ``env_id`` has no entry and is not
+            a registered env (or the file has no ``default`` entry).
+    """
+    return _entry(algo, env_id)[0]
+
+
+class _Unsupported(ValueError):
+    pass
+
+
+_MODULE_PREFIXES: dict[str, Any] = {
+    "nn": torch.nn,
+    "th.nn": torch.nn,
+    "torch.nn": torch.nn,
+    "th.optim": torch.optim,
+    "torch.optim": torch.optim,
+}
+
+
+def _literal(text: str, what: str) -> Any:
+    """Evaluate a hyperparameter string such as ``"dict(net_arch=[64, 64], activation_fn=nn.Tanh)"``.
+
+    Only literals, ``dict(...)`` with keyword arguments, and classes of ``torch.nn`` /
+    ``torch.optim`` (``nn.ReLU``, ``th.optim.Adam``) are allowed; nothing is executed.
+    """
+
+    def attr_path(node: ast.AST) -> str:
+        if isinstance(node, ast.Name):
+            return node.id
+        if isinstance(node, ast.Attribute):
+            return f"{attr_path(node.value)}.{node.attr}"
+        raise _Unsupported
+
+    def ev(node: ast.AST) -> Any:
+        if isinstance(node, ast.Constant):
+            return node.value
+        if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub | ast.UAdd):
+            v = ev(node.operand)
+            if isinstance(v, int | float) and not isinstance(v, bool):
+                return -v if isinstance(node.op, ast.USub) else v
+        if isinstance(node, ast.List):
+            return [ev(e) for e in node.elts]
+        if isinstance(node, ast.Tuple):
+            return tuple(ev(e) for e in node.elts)
+        if isinstance(node, ast.Dict) and None not in node.keys:
+            return {ev(k): ev(v) for k, v in zip(node.keys, node.values, strict=True)}
+        if (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Name)
+            and node.func.id == "dict"
+            and not node.args
+            and all(kw.arg is not None for kw in node.keywords)
+        ):
+            return {kw.arg: ev(kw.value) for kw in node.keywords}
+        if isinstance(node, ast.Attribute):
+            prefix = attr_path(node.value)
+            module = _MODULE_PREFIXES.get(prefix)
+            obj = getattr(module, node.attr, None) if module is not None else None
+            if inspect.isclass(obj):
+                return obj
+        raise _Unsupported(ast.unparse(node))
+
+    try:
+        return ev(ast.parse(text.strip(), mode="eval").body)
+    except SyntaxError as e:
+        raise ValueError(f"{what} = {text!r} is not a Python expression: {e.msg}") from None
+    except _Unsupported as e:
+        raise ValueError(
+            f"{what} = {text!r}: unsupported expression {str(e)!r}; allowed: literals, "
+            "dict(key=value, ...), and classes nn.<Name>, th.nn.<Name>, th.optim.<Name>"
+        ) from None
+
+
+def _schedule(value: Any, what: str) -> Any:
+    """``'lin_<v>'`` -> linear decay from ``v`` to 0 (rl-zoo3); numbers pass through."""
+    if isinstance(value, str):
+        if not value.startswith("lin_"):
+            raise ValueError(f"{what} = {value!r}: expected a number or 'lin_<number>'")
+        try:
+            start = float(value[4:])
+        except ValueError:
+            raise ValueError(f"{what} = {value!r}: expected a number or 'lin_<number>'") from None
+        return LinearSchedule(start, 0.0, 1.0)
+    return value
+
+
+def _normalize_kwargs(value: Any) -> dict[str, Any] | None:
+    """``VecNormalize`` arguments from the entry's ``normalize`` (None: do not normalise)."""
+    if isinstance(value, str):
+        value = _literal(value, "normalize")
+    if value is None or value is False:
+        return None
+    if value is True:
+        return {"norm_obs": True, "norm_reward": False}
+    if isinstance(value, Mapping):
+        allowed = set(inspect.signature(VecNormalize.__init__).parameters) - {"self", "venv"}
+        bad = sorted(set(value) - allowed)
+        if bad:
+            raise ValueError(
+                f"normalize: unknown VecNormalize arguments {bad}; allowed: {sorted(allowed)}"
+            )
+        return {"norm_obs": True, "norm_reward": False, **value}
+    raise ValueError(f"normalize = {value!r}: expected true, false or a dict of VecNormalize args")
+
+
+def _algorithm_kwargs(
+    algo: str, hp: Mapping[str, Any], n_actions: int, source: str
+) -> dict[str, Any]:
+    """The constructor arguments of the algorithm from an entry (all but ``_ENTRY_KEYS``)."""
+    cls = ALGO_CLASSES[algo]
+    allowed = set(inspect.signature(cls.__init__).parameters) - _RESERVED_KWARGS
+    kwargs: dict[str, Any] = {}
+    for key, value in hp.items():
+        if key in _ENTRY_KEYS:
+            continue
+        if key not in allowed:
+            raise ValueError(
+                f"{source}: {key!r} is not a hyperparameter of {cls.__name__}; allowed: "
+                f"{', '.join(sorted(allowed | _ENTRY_KEYS))}"
+            )
+        kwargs[key] = value
+    for key in ("learning_rate", "clip_range", "clip_range_vf"):
+        if key in kwargs and kwargs[key] is not None:
+            kwargs[key] = _schedule(kwargs[key], f"{source}: {key}")
+    pk = hp.get("policy_kwargs")
+    if pk is not None:
+        pk = _literal(pk, "policy_kwargs") if isinstance(pk, str) else dict(pk)
+        if not isinstance(pk, dict):
+            raise ValueError(f"{source}: policy_kwargs must be a dict, got {pk!r}")
+        kwargs["policy_kwargs"] = pk
+    noise_type = hp.get("noise_type")
+    if noise_type is not None:
+        if "action_noise" not in allowed:
+            raise ValueError(f"{source}: {cls.__name__} takes no action noise (noise_type)")
+        if noise_type not in _NOISE_TYPES:
+            raise ValueError(
+                f"{source}: noise_type = {noise_type!r}; allowed: {', '.join(_NOISE_TYPES)}"
+            )
+        std = float(hp.get("noise_std", 0.1))
+        noise_cls = NormalActionNoise if noise_type == "normal" else OrnsteinUhlenbeckActionNoise
+        kwargs["action_noise"] = noise_cls(np.zeros(n_actions), std * np.ones(n_actions))
+    return kwargs
+
+
+def _budget_steps(hp: Mapping[str, Any], budget: str, source: str) -> int:
+    if budget not in BUDGETS:
+        raise ValueError(f"budget = {budget!r}; allowed: {', '.join(BUDGETS)}")
+    key = "n_timesteps" if budget == "full" else "quick_n_timesteps"
+    if key not in hp:
+        raise ValueError(f"{source} has no {key!r} (needed for budget={budget!r})")
+    return _check_timesteps(hp[key], key)
+
+
+def _check_timesteps(value: Any, what: str) -> int:
+    try:
+        f = float(value)
+    except (TypeError, ValueError):
+        f = math.nan
+    if isinstance(value, bool) or not math.isfinite(f) or f < 1 or f != int(f):
+        raise ValueError(f"{what} = {value!r} must be a whole number of env steps >= 1")
+    return int(f)
+
+
+# ---- env ---------------------------------------------------------------------------------------
+def _make_one(env_id: str, env_kwargs: Mapping[str, Any]) -> gym.Env:
+    env = gym.make(env_id, **env_kwargs)
+    if not isinstance(env.action_space, gym.spaces.Box):
+        raise ValueError(f"{env_id} has action space {env.action_space}; only Box is supported")
+    return Monitor(RescaleAction(env, -1.0, 1.0))
+
+
+def make_training_env(
+    env_id: str,
+    n_envs: int = 1,
+    env_kwargs: Mapping[str, Any] | None = None,
+    normalize: Any = False,
+) -> VecEnv:
+    """The training env stack: ``gym.make`` -> ``RescaleAction([-1, 1])`` -> ``Monitor`` ->
+    ``DummyVecEnv`` of ``n_envs`` copies (-> ``VecNormalize`` when ``normalize`` says so: ``True``,
+    or a dict / string of ``VecNormalize`` arguments; observations only by default).
+
+    Seeding is left to the model (``ALGO(..., seed=seed)`` seeds the vec env).
+    """
+    if isinstance(n_envs, bool) or not isinstance(n_envs, int) or n_envs < 1:
+        raise ValueError(f"n_envs = {n_envs!r} must be an integer >= 1")
+    kw = dict(env_kwargs or {})
+    venv: VecEnv = DummyVecEnv([lambda: _make_one(env_id, kw) for _ in range(n_envs)])
+    nk = _normalize_kwargs(normalize)
+    if nk is not None:
+        venv = VecNormalize(venv, **nk)
+    return venv
+
+
+# ---- recording ---------------------------------------------------------------------------------
+class ObjectiveCallback(BaseCallback):
+    """Records every finished training episode: (env steps at its end, return, objective).
+
+    The return is Monitor's; the objective is ``info["objective"]`` of the episode's last step,
+    the task's true objective (also logged to TensorBoard as ``rollout/ep_objective_mean``).
+    """
+
+    def __init__(self) -> None:
+        super().__init__(verbose=0)
+        self.episodes: list[tuple[int, float, float]] = []
+
+    def _on_step(self) -> bool:
+        dones = self.locals.get("dones")
+        infos = self.locals.get("infos")
+        if dones is None or infos is None:
+            return True
+        for done, info in zip(dones, infos, strict=True):
+            if done and "episode" in info:
+                obj = float(info.get("objective", math.nan))
+                self.episodes.append((int(self.num_timesteps), float(info["episode"]["r"]), obj))
+                self.logger.record_mean("rollout/ep_objective_mean", obj)
+        return True
+
+
+def learning_curve(
+    episodes: list[tuple[int, float, float]],
+    env_steps: int,
+    points: int = CURVE_POINTS,
+    window: int = CURVE_WINDOW,
+) -> list[tuple[int, float, float]]:
+    """``(env_steps, mean return, mean objective)`` over the last ``window`` episodes finished by
+    each of about ``points`` evenly spaced step counts (the last one is ``env_steps``)."""
+    if not episodes:
+        return []
+    interval = max(1, math.ceil(env_steps / points))
+    marks = list(range(interval, env_steps, interval)) + [env_steps]
+    curve, i = [], 0
+    for mark in marks:
+        while i < len(episodes) and episodes[i][0] <= mark:
+            i += 1
+        if i == 0:
+            continue
+        last = episodes[max(0, i - window) : i]
+        curve.append(
+            (mark, float(np.mean([e[1] for e in last])), float(np.mean([e[2] for e in last])))
+        )
+    return curve
+
+
+def git_revision(path: Path | None = None) -> str:
+    """``git rev-parse HEAD`` of the checkout holding ``path`` (this package by default),
+    ``-dirty`` appended when ``git status --porcelain`` lists changes; ``"unknown"`` outside a
+    git checkout or without git."""
+    where = str(path or Path(__file__).resolve().parent)
+    try:
+        rev = subprocess.run(
+            ["git", "-C", where, "rev-parse", "HEAD"],
+            capture_output=True,
+            text=True,
+            timeout=20,
+            check=True,
+        ).stdout.strip()
+        status = subprocess.run(
+            ["git", "-C", where, "status", "--porcelain"],
+            capture_output=True,
+            text=True,
+            timeout=20,
+            check=True,
+        ).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    if not rev:
+        return "unknown"
+    return f"{rev}-dirty" if status else rev
+
+
+def versions() -> dict[str, str]:
+    """Versions of everything a training run depends on."""
+    return {
+        "python": platform.python_version(),
+        "stable_baselines3": stable_baselines3.__version__,
+        "torch": torch.__version__,
+        "gymnasium": gym.__version__,
+        "numpy": np.__version__,
+        "ocp_envs": ocp_envs.__version__,
+    }
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")  # noqa: UP017 (py3.10)
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if value is None or isinstance(value, bool | int | float | str):
+        return value
+    if inspect.isclass(value):
+        return f"{value.__module__}.{value.__qualname__}"
+    return repr(value)
+
+
+def write_json_atomic(path: Path, data: Any) -> None:
+    """Write ``data`` as JSON to ``path`` through a temporary file and ``os.replace``: readers see
+    the old file, no file, or the complete new one, never a partial one."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            json.dump(data, f, indent=2, allow_nan=True)
+            f.write("\n")
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+# ---- training ----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class TrainResult:
+    """What a training run produced.
+
+    ``env_steps`` is the number of env steps actually taken (PPO rounds the budget up to whole
+    rollouts); ``wall_seconds`` is the time of ``model.learn`` alone (no set-up, no saving);
+    ``learning_curve`` holds ``(env_steps, mean return, mean objective)`` of the last
+    :data:`CURVE_WINDOW` training episodes at about :data:`CURVE_POINTS` step counts.
+    """
+
+    model_path: Path
+    config_path: Path
+    algo: str
+    env_id: str
+    seed: int
+    env_steps: int
+    wall_seconds: float
+    learning_curve: list[tuple[int, float, float]]
+    git_revision: str
+    vecnormalize_path: Path | None = None
+    hyperparams: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def out_dir(self) -> Path:
+        return self.config_path.parent
+
+    @property
+    def steps_per_second(self) -> float:
+        return self.env_steps / self.wall_seconds if self.wall_seconds > 0 else math.inf
+
+
+def train(
+    env_id: str,
+    algo: str,
+    seed: int,
+    timesteps: int | None = None,
+    out_dir: str | Path = Path("runs"),
+    env_kwargs: Mapping[str, Any] | None = None,
+    budget: str = "full",
+    progress_bar: bool = False,
+    tensorboard: bool = True,
+    verbose: int = 0,
+    hyperparams: Mapping[str, Any] | None = None,
+) -> TrainResult:
+    """Train ``algo`` on ``env_id`` with the hyperparameters of its YAML entry and save the run.
+
+    Args:
+        env_id: a registered env id, e.g. ``"ocp_envs/BatchReactor-v0"``.
+        algo: one of :data:`ALGOS` (``"ppo"``, ``"sac"``, ``"td3"``).
+        seed: seeds the model, torch, numpy, ``random`` and the envs (``ALGO(..., seed=seed)``).
+        timesteps: env steps to train; ``None`` takes the budget's value from the entry.
+        out_dir: the run directory (created; a previous run's ``config.json`` in it is removed
+            first, so that an interrupted rerun is never mistaken for a finished one).
+        env_kwargs: arguments of ``gym.make``, on top of the entry's ``env_kwargs``.
+        budget: ``"full"`` (``n_timesteps``) or ``"quick"`` (``quick_n_timesteps``).
+        progress_bar: show SB3's progress bar (needs tqdm and rich).
+        tensorboard: write TensorBoard logs under ``out_dir/tb`` (skipped, with a warning, when
+            the ``tensorboard`` package is missing).
+        verbose: SB3's verbosity.
+        hyperparams: overrides of entries of the YAML entry (recorded in ``config.json``).
+
+    Returns:
+        The :class:`TrainResult`. Torch runs on the CPU with one thread during training (the
+        previous thread count is restored afterwards).
+    """
+    algo = _check_algo(algo)
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ValueError(f"seed = {seed!r} must be an integer >= 0")
+    seed = int(seed)
+    hp, source = _entry(algo, env_id)
+    source_name = f"{source['file']} [{source['entry']}]"
+    if hyperparams:
+        hp.update(hyperparams)
+        source["overrides"] = _jsonable(dict(hyperparams))
+    steps = (
+        _budget_steps(hp, budget, source_name)
+        if timesteps is None
+        else _check_timesteps(timesteps, "timesteps")
+    )
+    if budget not in BUDGETS:
+        raise ValueError(f"budget = {budget!r}; allowed: {', '.join(BUDGETS)}")
+    kw = {**dict(hp.get("env_kwargs") or {}), **dict(env_kwargs or {})}
+    n_envs = hp.get("n_envs", 1)
+    policy = hp.get("policy", "MlpPolicy")
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    config_path = out / CONFIG_NAME
+    # mark the directory unfinished before anything else, and drop stale statistics
+    for stale in (config_path, out / VECNORM_NAME):
+        stale.unlink(missing_ok=True)
+
+    revision = git_revision()
+    started = _now()
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    venv = None
+    try:
+        venv = make_training_env(env_id, n_envs, kw, hp.get("normalize", False))
+        n_actions = int(np.prod(venv.action_space.shape))
+        kwargs = _algorithm_kwargs(algo, hp, n_actions, source_name)
+        if "gamma" in kwargs and isinstance(venv, VecNormalize):
+            venv.gamma = float(kwargs["gamma"])  # reward normalisation, if asked for
+        tb_dir = None
+        if tensorboard:
+            if find_spec("tensorboard") is None:
+                warnings.warn(
+                    "tensorboard is not installed: training without TensorBoard logs",
+                    stacklevel=2,
+                )
+            else:
+                tb_dir = str(out / "tb")
+        cls = ALGO_CLASSES[algo]
+        model = cls(
+            policy, venv, seed=seed, verbose=verbose, tensorboard_log=tb_dir, device="cpu", **kwargs
+        )
+        callback = ObjectiveCallback()
+        t0 = time.perf_counter()
+        model.learn(
+            total_timesteps=steps,
+            callback=callback,
+            progress_bar=progress_bar,
+            tb_log_name=f"{algo}_seed{seed}",
+        )
+        wall = time.perf_counter() - t0
+        env_steps = int(model.num_timesteps)
+
+        model_path = out / MODEL_NAME
+        model.save(model_path)
+        vecnorm_path = None
+        if isinstance(venv, VecNormalize):
+            vecnorm_path = out / VECNORM_NAME
+            venv.save(str(vecnorm_path))
+        with open(out / EPISODES_NAME, "w", newline="", encoding="utf-8") as f:
+            w = csv.writer(f)
+            w.writerow(["env_steps", "return", "objective"])
+            w.writerows(callback.episodes)
+        curve = learning_curve(callback.episodes, env_steps)
+        base_env = venv.unwrapped if isinstance(venv, VecNormalize) else venv
+        inner = base_env.envs[0].unwrapped
+        space = inner.action_space
+        obs_space = inner.observation_space
+        config = {
+            "format": CONFIG_FORMAT,
+            "algo": algo,
+            "env_id": env_id,
+            "env_kwargs": _jsonable(kw),
+            "seed": seed,
+            "budget": budget if timesteps is None else None,
+            "timesteps": steps,
+            "env_steps": env_steps,
+            "wall_seconds": wall,
+            "hyperparams": _jsonable(hp),
+            "hyperparams_source": source,
+            "algorithm_kwargs": _jsonable(kwargs),
+            "normalize": _jsonable(_normalize_kwargs(hp.get("normalize", False))),
+            "action_space": {
+                "low": space.low.tolist(),
+                "high": space.high.tolist(),
+                "dtype": str(space.dtype),
+                "rescaled_to": [-1.0, 1.0],
+            },
+            "observation_space": {
+                "low": obs_space.low.tolist(),
+                "high": obs_space.high.tolist(),
+                "dtype": str(obs_space.dtype),
+            },
+            "files": {
+                "model": MODEL_NAME,
+                "vecnormalize": VECNORM_NAME if vecnorm_path is not None else None,
+                "episodes": EPISODES_NAME,
+                "tensorboard": "tb" if tb_dir is not None else None,
+            },
+            "episodes": len(callback.episodes),
+            "learning_curve": [list(c) for c in curve],
+            "torch_threads": 1,
+            "device": "cpu",
+            "versions": versions(),
+            "git_revision": revision,
+            "started": started,
+            "finished": _now(),
+        }
+        write_json_atomic(config_path, config)  # last: its presence marks a finished run
+    finally:
+        torch.set_num_threads(threads)
+        if venv is not None:
+            venv.close()
+    return TrainResult(
+        model_path=model_path,
+        config_path=config_path,
+        algo=algo,
+        env_id=env_id,
+        seed=seed,
+        env_steps=env_steps,
+        wall_seconds=wall,
+        learning_curve=curve,
+        git_revision=revision,
+        vecnormalize_path=vecnorm_path,
+        hyperparams=hp,
+    )

@@ -1,0 +1,195 @@
+"""The sweep: results store, SIGKILL and --resume, Ray backend, report in a browser."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from leaderboards.report import render
+from leaderboards.store import DETERMINISTIC, ResultsStore, StoreError
+from leaderboards.sweep import run_sweep
+
+ID = "ocp_envs/BatchReactor-v0"
+CHEAP = ["certified-optimum", "nmpc", "cmsc-open-loop", "constant", "zero", "random"]
+SEEDS = (1000, 1001, 1002)
+
+
+def rows(store: ResultsStore) -> list[tuple]:
+    return [tuple(r[c] for c in DETERMINISTIC) for r in store.episodes()]
+
+
+def _jobs_done(db: Path) -> int:
+    if not db.exists():
+        return 0
+    try:
+        with sqlite3.connect(db) as con:
+            return con.execute("select count(*) from jobs").fetchone()[0]
+    except sqlite3.OperationalError:
+        return 0
+
+
+def _cli(db: Path, tmp_path: Path, *extra: str) -> list[str]:
+    return [
+        sys.executable,
+        "-m",
+        "ocp_envs.cli",
+        "leaderboard",
+        "--entries",
+        ",".join(CHEAP),
+        "--episodes",
+        str(len(SEEDS)),
+        "--db",
+        str(db),
+        "--workers",
+        "1",
+        "--report-dir",
+        str(tmp_path / "report"),
+        "--work-dir",
+        str(tmp_path / "runs"),
+        *extra,
+    ]
+
+
+@pytest.fixture(scope="module")
+def reference_store(tmp_path_factory) -> ResultsStore:
+    tmp = tmp_path_factory.mktemp("uninterrupted")
+    os.environ.setdefault("OCP_ENVS_CACHE", str(tmp / "cache"))
+    return run_sweep(
+        [ID],
+        CHEAP,
+        db=tmp / "full.sqlite",
+        workers=1,
+        seeds=SEEDS,
+        work_dir=tmp / "runs",
+        log=lambda s: None,
+    )
+
+
+def test_uninterrupted_sweep_rows(reference_store):
+    r = reference_store.episodes()
+    assert len(r) == len(CHEAP) * len(SEEDS) * 2  # nominal and robust splits
+    opt = [e for e in r if e["entry"] == "certified-optimum" and e["split"] == "nominal"]
+    assert all(abs(e["objective"] - 0.5732976) < 1e-6 for e in opt)
+    # on the robust split each episode has its own perturbed plant and its own optimum
+    rob = [e for e in r if e["entry"] == "certified-optimum" and e["split"] == "robust"]
+    assert len({e["reference"] for e in rob}) == len(SEEDS)
+    assert all(e["objective"] <= e["reference"] + 1e-9 for e in rob)
+
+
+def test_sigkill_midway_then_resume_gives_the_same_rows(tmp_path, reference_store):
+    db = tmp_path / "killed.sqlite"
+    proc = subprocess.Popen(
+        _cli(db, tmp_path), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
+    deadline = time.time() + 120
+    while _jobs_done(db) < 1 and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.01)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done_when_killed = _jobs_done(db)
+    assert 1 <= done_when_killed < len(CHEAP), "the kill must land in the middle of the sweep"
+    # the rows written before the kill are whole jobs, nothing half-written
+    partial = ResultsStore(db).episodes()
+    assert len(partial) == done_when_killed * len(SEEDS) * 2
+    out = subprocess.run(
+        _cli(db, tmp_path, "--resume"), capture_output=True, text=True, check=True
+    ).stdout
+    assert f"({done_when_killed} already done)" in out
+    assert rows(ResultsStore(db)) == rows(reference_store)
+
+
+def test_ray_backend_gives_the_same_rows(tmp_path, reference_store):
+    pytest.importorskip("ray")
+    store = run_sweep(
+        [ID],
+        CHEAP,
+        db=tmp_path / "ray.sqlite",
+        backend="ray",
+        workers=2,
+        seeds=SEEDS,
+        work_dir=tmp_path / "runs",
+        log=lambda s: None,
+    )
+    assert rows(store) == rows(reference_store)
+
+
+def test_corrupt_and_foreign_files_are_refused(tmp_path):
+    bad = tmp_path / "bad.sqlite"
+    bad.write_text("not sqlite at all")
+    with pytest.raises(StoreError, match="not a results database"):
+        ResultsStore(bad)
+    foreign = tmp_path / "foreign.sqlite"
+    with sqlite3.connect(foreign) as con:
+        con.execute("create table customers (id integer)")
+    with pytest.raises(StoreError, match="foreign database"):
+        ResultsStore(foreign)
+    with pytest.raises(ValueError, match="budget = 'huge' is not supported"):
+        run_sweep([ID], ["random"], budget="huge", db=tmp_path / "x.sqlite")
+    with pytest.raises(ValueError, match="unknown entry or algorithm 'a2c'"):
+        run_sweep([ID], ["a2c"], db=tmp_path / "y.sqlite")
+
+
+def test_export_round_trip(tmp_path, reference_store):
+    import csv
+    import json
+
+    n = len(reference_store.episodes())
+    rows_json = json.loads(reference_store.export(tmp_path / "r.json").read_text())
+    with (reference_store.export(tmp_path / "r.csv")).open() as fh:
+        rows_csv = list(csv.DictReader(fh))
+    assert len(rows_json) == len(rows_csv) == n
+    assert {"git_revision", "versions", "machine", "config"} <= set(rows_json[0])
+    with pytest.raises(ValueError, match=r"must end in \.csv or \.json"):
+        reference_store.export(tmp_path / "r.txt")
+
+
+def test_html_report_opens_in_headless_chromium(tmp_path, reference_store):
+    readme, index, scores = render(reference_store, tmp_path / "rep", "test", "quick")
+    text = readme.read_text()
+    assert "| 1 | certified-optimum |" in text
+    nominal = {s.entry: s for s in scores if s.split == "nominal"}
+    assert nominal["certified-optimum"].score == pytest.approx(100.0, abs=1e-9)
+    assert nominal["random"].score == pytest.approx(0.0, abs=1e-9)
+    assert nominal["nmpc"].score >= 99.9
+    for f in ("trajectories", "score-vs-compute"):
+        assert (tmp_path / "rep" / "figures" / f"ocp_envs__BatchReactor-v0-{f}.svg").is_file()
+    import re
+
+    for src in re.findall(r'<img src="([^"]+)"', index.read_text()):
+        assert (index.parent / src).is_file(), src
+    browser = shutil.which("chromium") or shutil.which("chromium-browser")
+    if browser is None:
+        pytest.skip("chromium is not installed (.ci/run installs it)")
+    proc = subprocess.run(
+        [
+            browser,
+            "--headless=new",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            f"--user-data-dir={tmp_path / 'profile'}",
+            "--enable-logging=stderr",
+            "--v=0",
+            "--dump-dom",
+            index.as_uri(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "<table>" in proc.stdout and "certified-optimum" in proc.stdout
+    log = proc.stderr
+    assert "CONSOLE" not in log and "Uncaught" not in log, log[-2000:]
+    assert "ERR_FILE_NOT_FOUND" not in log, log[-2000:]
