@@ -101,16 +101,19 @@ def violation(constraints: dict[str, float], final: bool) -> float:
     )
 
 
-def _positive_sum(constraints: dict[str, float], final: bool) -> tuple[float, float]:
-    """(sum of path violations, sum of terminal violations counted when ``final``)."""
-    path = term = 0.0
+def _violations(constraints: dict[str, float], final: bool) -> tuple[float, float, float]:
+    """(largest violation, sum of path violations, sum of terminal violations if ``final``)."""
+    worst = path = term = 0.0
     for k, v in constraints.items():
         if v > 0.0:
             if k.startswith("terminal:"):
-                term += v if final else 0.0
+                if final:
+                    term += v
+                    worst = max(worst, v)
             else:
                 path += v
-    return path, term
+                worst = max(worst, v)
+    return worst, path, term
 
 
 def run_episode(env: gym.Env, policy: Policy, seed: int, record: bool = False) -> Episode:
@@ -121,21 +124,21 @@ def run_episode(env: gym.Env, policy: Policy, seed: int, record: bool = False) -
     dt = base.problem.task.dt
     worst = max(0.0, violation(info["constraints"], final=False))
     integrated = 0.0
-    total, steps, times = 0.0, 0, []
-    xs, us, ts = [base.state.tolist()], [], [0.0]
+    total, times = 0.0, []
+    clock, predict, step = time.perf_counter, policy.predict, env.step
+    xs, us, ts = ([base.state.tolist()], [], [0.0]) if record else (None, None, None)
     done = False
     while not done:
-        t0 = time.perf_counter()
-        action, _ = policy.predict(obs, deterministic=True)
-        times.append(time.perf_counter() - t0)
-        obs, reward, terminated, truncated, info = env.step(action)
-        total += float(reward)
-        steps += 1
+        t0 = clock()
+        action, _ = predict(obs, deterministic=True)
+        times.append(clock() - t0)
+        obs, reward, terminated, truncated, info = step(action)
+        total += reward
         done = terminated or truncated
-        cons = info["constraints"]
-        worst = max(worst, violation(cons, final=done))
-        path, term = _positive_sum(cons, final=done)
-        integrated += dt * path + term
+        if info["violation"] > 0.0:  # the env's own largest violation of the step
+            w, path, term = _violations(info["constraints"], final=done)
+            worst = max(worst, w)
+            integrated += dt * path + term
         if record:
             xs.append(base.state.tolist())
             us.append(np.asarray(action, dtype=float).ravel().tolist())
@@ -153,13 +156,13 @@ def run_episode(env: gym.Env, policy: Policy, seed: int, record: bool = False) -
     return Episode(
         seed,
         float(info["objective"]),
-        total,
+        float(total),
         float(worst),
         float(integrated),
-        steps,
+        len(times),
         tuple(times),
         traj,
-        dict(base.parameters),
+        dict(base.parameters) if record else None,
     )
 
 

@@ -192,3 +192,16 @@ def test_reset_options_override_state_and_parameters(env):
         env.reset(options={"x0": [1, 0]})
     with pytest.raises(ValueError, match="outside the state bounds"):
         env.reset(options={"initial_state": [2.0, 0.0]})
+
+
+def test_info_violation_is_the_largest_positive_constraint(env):
+    """Start with x1 + x2 > 1: x2 rises above its bound 1, and the env says by how much."""
+    env.reset(seed=0, options={"initial_state": [0.5, 1.0]})
+    seen = 0.0
+    for _ in range(20):
+        *_, info = env.step(np.array([3.0]))
+        expected = max(0.0, *info["constraints"].values())
+        assert info["violation"] == pytest.approx(expected, abs=1e-15)
+        seen = max(seen, info["violation"])
+    x2_end = env.unwrapped.state[1]
+    assert seen == pytest.approx(x2_end - 1.0, abs=1e-12) and seen > 0.15

@@ -43,8 +43,9 @@ class RLPolicy:
         elif path.is_file():
             run_dir, model_path = path.parent, path
         else:
-            raise FileNotFoundError(f"no training run at {str(path)!r} (neither a run directory "
-                                    "nor a model file)")
+            raise FileNotFoundError(
+                f"no training run at {str(path)!r} (neither a run directory nor a model file)"
+            )
         config_path = run_dir / CONFIG_NAME
         if not config_path.is_file():
             raise FileNotFoundError(
@@ -81,7 +82,7 @@ class RLPolicy:
                     f"observation statistics {str(vn_path)!r} of the run are missing"
                 )
             with open(vn_path, "rb") as f:  # SB3's own format (VecNormalize.save)
-                vecnorm = pickle.load(f)  # noqa: S301 (a file this project wrote)
+                vecnorm = pickle.load(f)  # a file train() wrote
             vecnorm.training = False
             vecnorm.norm_reward = False
             self._vecnorm = vecnorm

@@ -4,16 +4,17 @@ Hyperparameters come from ``hyperparams/<algo>.yml`` (rl-zoo3 layout: one top-le
 id, plus a ``default`` entry used for envs without their own; see :func:`load_hyperparams`).
 Keys of an entry that are not arguments of the algorithm:
 
-| key | meaning |
-|---|---|
-| ``n_timesteps`` | the full leaderboard's budget, in env steps (control steps, all ``n_envs`` together) |
-| ``quick_n_timesteps`` | the quick leaderboard's budget (ours; rl-zoo3 has no such key) |
-| ``policy`` | the SB3 policy, ``'MlpPolicy'`` |
-| ``n_envs`` | parallel copies of the env in the ``DummyVecEnv`` (default 1) |
-| ``normalize`` | ``true``/``false`` or a dict (or its string) of ``VecNormalize`` arguments; observations only unless ``norm_reward`` is set |
-| ``policy_kwargs`` | a string such as ``"dict(net_arch=[64, 64], activation_fn=nn.Tanh)"`` (as rl-zoo3), or a mapping |
-| ``env_kwargs`` | arguments of ``gym.make`` for training |
-| ``noise_type``, ``noise_std`` | action noise of TD3/SAC: ``'normal'`` or ``'ornstein-uhlenbeck'`` |
+- ``n_timesteps``: the full leaderboard's budget, in env steps (control steps, all ``n_envs``
+  copies together);
+- ``quick_n_timesteps``: the quick leaderboard's budget (ours; rl-zoo3 has no such key);
+- ``policy``: the SB3 policy, ``'MlpPolicy'``;
+- ``n_envs``: parallel copies of the env in the ``DummyVecEnv`` (default 1);
+- ``normalize``: ``true``/``false`` or a dict (or its string) of ``VecNormalize`` arguments;
+  observations only unless the dict sets ``norm_reward``;
+- ``policy_kwargs``: a string such as ``"dict(net_arch=[64, 64], activation_fn=nn.Tanh)"`` (as
+  in rl-zoo3, evaluated without executing anything) or a mapping;
+- ``env_kwargs``: arguments of ``gym.make`` for training;
+- ``noise_type``, ``noise_std``: action noise of TD3/SAC, ``'normal'`` or ``'ornstein-uhlenbeck'``.
 
 Every other key is passed to the algorithm's constructor (unknown ones are rejected with the
 allowed ones named); ``learning_rate`` and ``clip_range`` may be ``'lin_<value>'`` for a linear
@@ -186,7 +187,7 @@ _MODULE_PREFIXES: dict[str, Any] = {
 
 
 def _literal(text: str, what: str) -> Any:
-    """Evaluate a hyperparameter string such as ``"dict(net_arch=[64, 64], activation_fn=nn.Tanh)"``.
+    """Evaluate a hyperparameter string such as ``"dict(net_arch=[64], activation_fn=nn.Tanh)"``.
 
     Only literals, ``dict(...)`` with keyword arguments, and classes of ``torch.nn`` /
     ``torch.optim`` (``nn.ReLU``, ``th.optim.Adam``) are allowed; nothing is executed.
@@ -311,8 +312,6 @@ def _algorithm_kwargs(
 
 
 def _budget_steps(hp: Mapping[str, Any], budget: str, source: str) -> int:
-    if budget not in BUDGETS:
-        raise ValueError(f"budget = {budget!r}; allowed: {', '.join(BUDGETS)}")
     key = "n_timesteps" if budget == "full" else "quick_n_timesteps"
     if key not in hp:
         raise ValueError(f"{source} has no {key!r} (needed for budget={budget!r})")
@@ -395,7 +394,7 @@ def learning_curve(
     if not episodes:
         return []
     interval = max(1, math.ceil(env_steps / points))
-    marks = list(range(interval, env_steps, interval)) + [env_steps]
+    marks = [*range(interval, env_steps, interval), env_steps]
     curve, i = [], 0
     for mark in marks:
         while i < len(episodes) and episodes[i][0] <= mark:
@@ -449,7 +448,7 @@ def versions() -> dict[str, str]:
 
 
 def _now() -> str:
-    return datetime.now(timezone.utc).isoformat(timespec="seconds")  # noqa: UP017 (py3.10)
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
 
 
 def _jsonable(value: Any) -> Any:
@@ -555,6 +554,8 @@ def train(
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise ValueError(f"seed = {seed!r} must be an integer >= 0")
     seed = int(seed)
+    if budget not in BUDGETS:
+        raise ValueError(f"budget = {budget!r}; allowed: {', '.join(BUDGETS)}")
     hp, source = _entry(algo, env_id)
     source_name = f"{source['file']} [{source['entry']}]"
     if hyperparams:
@@ -565,8 +566,6 @@ def train(
         if timesteps is None
         else _check_timesteps(timesteps, "timesteps")
     )
-    if budget not in BUDGETS:
-        raise ValueError(f"budget = {budget!r}; allowed: {', '.join(BUDGETS)}")
     kw = {**dict(hp.get("env_kwargs") or {}), **dict(env_kwargs or {})}
     n_envs = hp.get("n_envs", 1)
     policy = hp.get("policy", "MlpPolicy")
@@ -634,8 +633,9 @@ def train(
             "env_id": env_id,
             "env_kwargs": _jsonable(kw),
             "seed": seed,
-            "budget": budget if timesteps is None else None,
+            "budget": budget,
             "timesteps": steps,
+            "timesteps_from": "budget" if timesteps is None else "argument",
             "env_steps": env_steps,
             "wall_seconds": wall,
             "hyperparams": _jsonable(hp),

@@ -13,8 +13,10 @@ The project-wide contract (README, "The env contract") that every env keeps:
   constraints are evaluated at the state reached by the step; terminal constraints, whose names
   start with ``terminal:``, at the current state (they count at the final step only).
 
-Every step's ``info`` also carries ``time``, ``action_clipped`` and ``action_violation`` (the
-largest distance of the requested action outside its bounds; the applied action is clipped).
+Every step's ``info`` also carries ``violation`` (the largest ``max(0, g)`` of the step: path
+constraints, and terminal ones at the final step), ``time``, ``action_clipped`` and
+``action_violation`` (the largest distance of the requested action outside its bounds; the
+applied action is clipped).
 Non-finite actions raise ``ValueError``.
 """
 
@@ -30,6 +32,13 @@ from ocp_envs.core.fastfun import FastFunction
 from ocp_envs.core.model import ParameterSet
 from ocp_envs.core.simulator import Simulator, default_simulator
 from ocp_envs.core.task import Problem
+
+
+def _largest_violation(g):
+    """``max(0, max_i g_i)`` as a CasADi expression (0 for no constraints)."""
+    import casadi as ca
+
+    return ca.fmax(0.0, ca.mmax(g)) if g.numel() else ca.SX(0.0)
 
 
 def _stream(key: int, index: int) -> np.random.Generator:
@@ -98,9 +107,15 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
             self._in_t,
             self._in_noise,
         ) = self._step_fn.inputs
-        (self._out_x, self._out_dj, self._out_gp, self._out_gt, self._out_obs, self._out_check) = (
-            self._step_fn.outputs
-        )
+        (
+            self._out_x,
+            self._out_dj,
+            self._out_gp,
+            self._out_gt,
+            self._out_obs,
+            self._out_check,
+            self._out_viol,
+        ) = self._step_fn.outputs
         self._noise_std = np.array(
             [task.measurement_noise_std.get(n, 0.0) for n in model.output_names]
         )
@@ -149,19 +164,22 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
         xn, q = self.simulator.transition(m.x, m.u, w0, w1, m.p, r0, r1, integrand)
         dj = pr.mayer_expr(xn, m.p) - pr.mayer_expr(m.x, m.p) + q
         obs = self._observation_expr(m.output_expr(xn, m.u, m.p), t1, noise)
+        g_path = pr.path_expr(xn, m.u, w1, m.p, r1)
+        g_term = pr.terminal_expr(xn, m.p)
         return ca.Function(
             f"{m.name}_env_step",
             [m.x, m.u, w0, w1, m.p, r0, r1, t1, noise],
             [
                 xn,
                 dj,
-                pr.path_expr(xn, m.u, w1, m.p, r1),
-                pr.terminal_expr(xn, m.p),
+                g_path,
+                g_term,
                 obs,
                 ca.sum1(xn) + dj,  # non-finite iff some result is
+                ca.vertcat(_largest_violation(g_path), _largest_violation(g_term)),
             ],
             ["x", "u", "w0", "w1", "p", "r0", "r1", "t1", "noise"],
-            ["x_next", "dJ", "g_path", "g_terminal", "obs", "check"],
+            ["x_next", "dJ", "g_path", "g_terminal", "obs", "check", "violation"],
         )
 
     def _build_init_function(self):
@@ -309,9 +327,13 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
         self._J += d
         terminated = k1 >= self._n_steps
         self._needs_reset = terminated
+        viol = self._out_viol[0]
+        if terminated and self._out_viol[1] > viol:
+            viol = self._out_viol[1]
         info = {
             "objective": self._J,
             "constraints": self._constraint_dict(self._out_gp, self._out_gt),
+            "violation": float(viol),
             "time": t1,
             "action_clipped": violation > 0.0,
             "action_violation": violation,

@@ -12,7 +12,7 @@
 # (observations only: the reward stays the objective's increment).
 ocp_envs/BatchReactor-v0:
   n_timesteps: !!float 2e5
-  quick_n_timesteps: 10000
+  quick_n_timesteps: 20000
   policy: 'MlpPolicy'
   n_envs: 4
   normalize: true
@@ -30,7 +30,7 @@ ocp_envs/BatchReactor-v0:
 # For envs without an entry of their own: SB3's defaults for continuous control, gamma near 1.
 default:
   n_timesteps: !!float 2e5
-  quick_n_timesteps: 10000
+  quick_n_timesteps: 20000
   policy: 'MlpPolicy'
   n_envs: 4
   normalize: true

@@ -7,7 +7,9 @@
 # here changes the leaderboard: bump the version line and say why.
 #
 # BatchReactor-v0: 20 steps per episode, reward = increase of x2, return = J in [0, 0.5733];
-# gamma close to 1 so that the return is the objective.
+# gamma close to 1 so that the return is the objective. The rewards are small (about 0.03 a
+# step), so the entropy coefficient starts at 0.01 (SB3's 'auto' starts at 1 and drowns them:
+# J = 0.50 instead of 0.57 after 5000 steps).
 ocp_envs/BatchReactor-v0:
   n_timesteps: !!float 1e5
   quick_n_timesteps: 5000
@@ -21,7 +23,7 @@ ocp_envs/BatchReactor-v0:
   gamma: 0.999
   train_freq: 1
   gradient_steps: 1
-  ent_coef: 'auto'
+  ent_coef: 'auto_0.01'
   policy_kwargs: "dict(net_arch=[64, 64])"
 
 # For envs without an entry of their own: rl-zoo3's usual SAC set-up, gamma near 1.
