@@ -62,6 +62,36 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     return 0 if ref.success else 1
 
 
+def _cmd_train(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from baselines.rl import train
+    from ocp_envs.registry import get_info
+
+    get_info(args.env_id)
+    out = Path(
+        args.out or Path("runs") / args.env_id.replace("/", "__") / f"{args.algo}-{args.seed}"
+    )
+    res = train(
+        args.env_id,
+        args.algo,
+        args.seed,
+        timesteps=args.timesteps,
+        out_dir=out,
+        env_kwargs=parse_env_args(args.arg),
+        budget=args.budget,
+        progress_bar=not args.no_progress and sys.stdout.isatty(),
+    )
+    last = res.learning_curve[-1] if res.learning_curve else None
+    print(
+        f"trained {args.algo} on {args.env_id} (seed {args.seed}): {res.env_steps} env steps "
+        f"in {res.wall_seconds:.1f} s ({res.steps_per_second:.0f} steps/s)"
+        + (f"; last training episodes' mean J = {last[2]:.6f}" if last else "")
+    )
+    print(f"model: {res.model_path}\nconfig: {res.config_path} (git {res.git_revision})")
+    return 0
+
+
 def budget_note(budget: str, env_ids: Sequence[str]) -> str:
     """The RL training budgets of a sweep, read from the hyperparameter files."""
     from pathlib import Path
@@ -144,6 +174,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--solver", default="ipopt", help="NLP solver (ipopt, fatrop, sqp-qrqp, ...)")
     p.add_argument("--no-cache", action="store_true", help="recompute, do not read or write")
     p.set_defaults(func=_cmd_solve)
+    p = sub.add_parser("train", help="train an RL agent (stable-baselines3) on an env")
+    p.add_argument("env_id")
+    p.add_argument("--algo", required=True, help="ppo, sac or td3")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--timesteps", type=int, help="env steps (default: the budget's, from YAML)")
+    p.add_argument("--budget", choices=("quick", "full"), default="full")
+    p.add_argument("--arg", action="append", metavar="NAME=VALUE", help="env argument")
+    p.add_argument("--out", help="run directory (default runs/ENV/ALGO-SEED)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_train)
     p = sub.add_parser("leaderboard", help="run the sweep, score every entry, write the report")
     p.add_argument(
         "--budget",

@@ -6,6 +6,7 @@ two cores); the tests check what the leaderboard relies on, not how well they le
 
 from __future__ import annotations
 
+import importlib
 import json
 import shutil
 import subprocess
@@ -17,18 +18,20 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-from stable_baselines3 import PPO  # noqa: E402
-from stable_baselines3.common.vec_env import VecNormalize  # noqa: E402
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import VecNormalize
 
-from baselines.rl import (  # noqa: E402
+from baselines.rl import (
     ALGOS,
     RLPolicy,
     load_hyperparams,
     make_training_env,
     train,
 )
-from baselines.rl import train as train_module  # noqa: E402
-from leaderboards.evaluate import run_episode  # noqa: E402
+from leaderboards.evaluate import run_episode
+
+# the module (``baselines.rl.train`` the attribute is the function of the same name)
+train_module = importlib.import_module("baselines.rl.train")
 
 ENV_ID = "ocp_envs/BatchReactor-v0"
 J_STAR = 0.5732976  # N = 20, the env's certified optimum (an upper bound for every policy)
@@ -101,7 +104,7 @@ def test_unknown_algo_and_env_are_rejected():
 def test_bad_hyperparameters_are_named(tmp_path):
     with pytest.raises(ValueError, match=r"'n_stepz' is not a hyperparameter of PPO; allowed:.*"):
         train(ENV_ID, "ppo", 0, timesteps=64, out_dir=tmp_path, hyperparams={"n_stepz": 8})
-    with pytest.raises(ValueError, match=r"unsupported expression '__import__\('os'\)"):
+    with pytest.raises(ValueError, match=r"unsupported expression .__import__\('os'\).; allowed"):
         train_module._literal("dict(a=__import__('os'))", "policy_kwargs")
     with pytest.raises(ValueError, match=r"noise_type = 'pink'; allowed: normal"):
         train_module._algorithm_kwargs("td3", {"noise_type": "pink"}, 1, "td3.yml")
@@ -164,7 +167,8 @@ def test_trained_policy_scores_in_range_with_return_equal_objective(fixture, req
         assert ret == pytest.approx(obj, abs=1e-6)  # x2(0) = 0: return = objective
     episodes = (res.out_dir / "episodes.csv").read_text().splitlines()
     assert episodes[0] == "env_steps,return,objective"
-    assert len(episodes) - 1 == res.env_steps // 20
+    n_envs = res.hyperparams.get("n_envs", 1)
+    assert len(episodes) - 1 == n_envs * (res.env_steps // n_envs // 20)
 
 
 def test_model_path_loads_like_the_directory(ppo_run):
@@ -219,7 +223,7 @@ def test_policy_matches_the_training_env_stack(ppo_run):
     total = 0.0
     while True:
         a, _ = model.predict(o, deterministic=True)
-        o, r, done, info = venv.step(a)
+        o, _, done, info = venv.step(a)
         total += float(venv.get_original_reward()[0])
         if done[0]:
             break
@@ -343,7 +347,7 @@ def test_interrupted_run_leaves_no_config(ppo_run, tmp_path, monkeypatch):
     assert not (out / "config.json").exists()
     assert not (out / "vecnormalize.pkl").exists()
     assert not list(out.glob(".config.json.*"))
-    with pytest.raises(FileNotFoundError, match="config.json"):
+    with pytest.raises(FileNotFoundError, match=r"config\.json"):
         RLPolicy(out)
 
 

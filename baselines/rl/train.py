@@ -198,7 +198,7 @@ def _literal(text: str, what: str) -> Any:
             return node.id
         if isinstance(node, ast.Attribute):
             return f"{attr_path(node.value)}.{node.attr}"
-        raise _Unsupported
+        raise _Unsupported(ast.unparse(node))
 
     def ev(node: ast.AST) -> Any:
         if isinstance(node, ast.Constant):
@@ -362,8 +362,9 @@ def make_training_env(
 class ObjectiveCallback(BaseCallback):
     """Records every finished training episode: (env steps at its end, return, objective).
 
-    The return is Monitor's; the objective is ``info["objective"]`` of the episode's last step,
-    the task's true objective (also logged to TensorBoard as ``rollout/ep_objective_mean``).
+    The return is Monitor's (rounded to 6 digits); the objective is ``info["objective"]`` of the
+    episode's last step, the task's true objective (also logged to TensorBoard as
+    ``rollout/ep_objective_mean``).
     """
 
     def __init__(self) -> None:
