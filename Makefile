@@ -8,7 +8,7 @@ TORCH  ?= torch==2.13.0
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: install test leaderboard lint bench clean
+.PHONY: install test leaderboard leaderboard-full lint bench clean
 
 install: $(STAMP)
 
@@ -23,15 +23,20 @@ test: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q
 
+# --resume: a rerun continues (or just re-renders) the sweep in results-quick.sqlite
 leaderboard: $(STAMP)
-	$(VENV)/bin/ocp-envs leaderboard
+	$(VENV)/bin/ocp-envs leaderboard --budget quick --resume
+
+leaderboard-full: $(STAMP)
+	$(VENV)/bin/ocp-envs leaderboard --budget full --resume --report-dir leaderboards
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 
 bench: $(STAMP)
-	$(PY) benchmarks/env_step.py
+	for b in env_step harness_overhead ekf_step ocp_solve nmpc_step rl_throughput; do \
+		$(PY) benchmarks/$$b.py || exit 1; done
 
 clean:
 	rm -rf $(VENV) *.egg-info .pytest_cache .ruff_cache

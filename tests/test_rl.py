@@ -171,6 +171,29 @@ def test_trained_policy_scores_in_range_with_return_equal_objective(fixture, req
     assert len(episodes) - 1 == n_envs * (res.env_steps // n_envs // 20)
 
 
+def test_td3_trains_and_acts_inside_bounds(tmp_path):
+    res = train(
+        ENV_ID,
+        "td3",
+        0,
+        timesteps=400,
+        out_dir=tmp_path,
+        tensorboard=False,
+        hyperparams={"learning_starts": 100},
+    )
+    cfg = json.loads(res.config_path.read_text())
+    assert cfg["hyperparams"]["learning_starts"] == 100
+    assert cfg["hyperparams_source"]["overrides"] == {"learning_starts": 100}
+    assert cfg["algorithm_kwargs"]["action_noise"].startswith("NormalActionNoise")
+    policy = RLPolicy(tmp_path)
+    assert policy.name == "td3(seed=0)"
+    acts, _ = policy.predict(_grid())
+    assert np.all((acts >= 0.0) & (acts <= 5.0))
+    ep = run_episode(gym.make(ENV_ID), policy, 1000)
+    assert 0.0 <= ep.objective <= J_STAR + 1e-9
+    assert ep.episode_return == pytest.approx(ep.objective, abs=1e-12)
+
+
 def test_model_path_loads_like_the_directory(ppo_run):
     obs = _grid()
     a_dir, _ = RLPolicy(ppo_run.out_dir).predict(obs)
@@ -280,6 +303,7 @@ def test_config_records_the_run(ppo_run):
     assert v["ocp_envs"] == ocp_envs.__version__
     assert cfg["started"] <= cfg["finished"]
     assert cfg["learning_curve"] == [list(c) for c in ppo_run.learning_curve]
+    assert "NaN" not in ppo_run.config_path.read_text()  # strict JSON
     # git revision: HEAD of this checkout (+ "-dirty" when it has changes), or "unknown"
     assert cfg["git_revision"] == ppo_run.git_revision
     try:
@@ -317,6 +341,19 @@ def test_quick_budget_uses_quick_n_timesteps(tmp_path, monkeypatch):
     assert seen["steps"] == int(load_hyperparams("ppo", ENV_ID)["quick_n_timesteps"])
     train(ENV_ID, "ppo", 0, out_dir=tmp_path, tensorboard=False)
     assert seen["steps"] == int(load_hyperparams("ppo", ENV_ID)["n_timesteps"])
+
+
+def test_training_without_tensorboard_package_warns_and_goes_on(tmp_path, monkeypatch):
+    class NoLearning(PPO):
+        def learn(self, total_timesteps, **kw):
+            return self
+
+    monkeypatch.setitem(train_module.ALGO_CLASSES, "ppo", NoLearning)
+    monkeypatch.setattr(train_module, "find_spec", lambda name: None)
+    with pytest.warns(UserWarning, match="tensorboard is not installed"):
+        res = train(ENV_ID, "ppo", 0, timesteps=64, out_dir=tmp_path)
+    assert not (tmp_path / "tb").exists()
+    assert json.loads(res.config_path.read_text())["files"]["tensorboard"] is None
 
 
 # ---- unfinished runs --------------------------------------------------------------------------

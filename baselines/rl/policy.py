@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import pickle
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -92,9 +93,13 @@ class RLPolicy:
         self._low = np.asarray(space["low"], dtype=dtype)
         self._high = np.asarray(space["high"], dtype=dtype)
         lo, hi = space.get("rescaled_to", [-1.0, 1.0])
-        _, _, self._to_env = rescale_box(
-            Box(self._low, self._high, dtype=dtype), np.float64(lo), np.float64(hi)
-        )
+        # the inverse of RescaleAction(env, lo, hi), built exactly as the wrapper builds it (with
+        # float64 bounds: gymnasium warns about the cast for float32 spaces, as in training)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            _, _, self._to_env = rescale_box(
+                Box(self._low, self._high, dtype=dtype), np.float64(lo), np.float64(hi)
+            )
         self._dtype = dtype
         self._torch_state: torch.Tensor | None = None
         self.reset(None)

@@ -61,7 +61,6 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
-from stable_baselines3.common.utils import LinearSchedule
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
 import ocp_envs
@@ -249,6 +248,10 @@ def _schedule(value: Any, what: str) -> Any:
             start = float(value[4:])
         except ValueError:
             raise ValueError(f"{what} = {value!r}: expected a number or 'lin_<number>'") from None
+        try:  # stable-baselines3 >= 2.6; get_linear_fn before (deprecated since)
+            from stable_baselines3.common.utils import LinearSchedule
+        except ImportError:  # pragma: no cover
+            from stable_baselines3.common.utils import get_linear_fn as LinearSchedule
         return LinearSchedule(start, 0.0, 1.0)
     return value
 
@@ -333,7 +336,10 @@ def _make_one(env_id: str, env_kwargs: Mapping[str, Any]) -> gym.Env:
     env = gym.make(env_id, **env_kwargs)
     if not isinstance(env.action_space, gym.spaces.Box):
         raise ValueError(f"{env_id} has action space {env.action_space}; only Box is supported")
-    return Monitor(RescaleAction(env, -1.0, 1.0))
+    with warnings.catch_warnings():  # gymnasium warns when the space is float32 (not ours)
+        warnings.filterwarnings("ignore", message=".*precision lowered", category=UserWarning)
+        env = RescaleAction(env, -1.0, 1.0)
+    return Monitor(env)
 
 
 def make_training_env(
@@ -460,7 +466,9 @@ def _jsonable(value: Any) -> Any:
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, np.generic):
-        return value.item()
+        return _jsonable(value.item())
+    if isinstance(value, float) and not math.isfinite(value):
+        return None  # strict JSON (e.g. an env without info["objective"])
     if value is None or isinstance(value, bool | int | float | str):
         return value
     if inspect.isclass(value):
@@ -473,8 +481,9 @@ def write_json_atomic(path: Path, data: Any) -> None:
     the old file, no file, or the complete new one, never a partial one."""
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; the run's other files are not
         with os.fdopen(fd, "w", encoding="utf-8") as f:
-            json.dump(data, f, indent=2, allow_nan=True)
+            json.dump(data, f, indent=2, allow_nan=False)
             f.write("\n")
             f.flush()
             os.fsync(f.fileno())
@@ -661,7 +670,7 @@ def train(
                 "tensorboard": "tb" if tb_dir is not None else None,
             },
             "episodes": len(callback.episodes),
-            "learning_curve": [list(c) for c in curve],
+            "learning_curve": _jsonable(curve),
             "torch_threads": 1,
             "device": "cpu",
             "versions": versions(),
