@@ -20,10 +20,9 @@ from __future__ import annotations
 from typing import Any
 
 import casadi as ca
-import numpy as np
 
-from baselines.collocation import SCHEMES, collocation_coefficients
-from baselines.ocp import Transcription, control_guess, simulate_guess
+from baselines.collocation import check_collocation, collocation_coefficients
+from baselines.ocp import Transcription
 from ocp_envs.core.task import Problem
 from ocp_envs.core.validation import check_int
 
@@ -60,17 +59,13 @@ class CMSC(Transcription):
         newton_tol: float = 1e-13,
         **kwargs: Any,
     ):
-        self.degree = check_int("degree", degree, 1, 9)
-        if scheme not in SCHEMES:
-            raise ValueError(f"scheme = {scheme!r} is not supported; allowed: {', '.join(SCHEMES)}")
+        self.degree, self.scheme, self.elements = check_collocation(degree, scheme, elements)
         if hessian not in HESSIANS:
             raise ValueError(f"hessian = {hessian!r} is not supported; allowed: {HESSIANS}")
         if parallel not in ("serial", "thread"):
             raise ValueError(f"parallel = {parallel!r} is not supported; allowed: serial, thread")
         if problem.task.final_time_bounds is not None:
             raise ValueError("CMSC here needs a fixed final time; use DirectCollocation")
-        self.scheme = scheme
-        self.elements = check_int("elements", elements, 1, 1000)
         self.hessian = hessian
         self.parallel = parallel
         self.threads = check_int("threads", threads, 1, 256)
@@ -202,14 +197,3 @@ class CMSC(Transcription):
         b.below_zero(pr.terminal_fun(S[N], p))
         J = pr.mayer_fun(S[N], p) + ca.sum2(QU)
         return -pr.task.sign * J
-
-    def _guess(self, x0, p, w, r) -> np.ndarray:
-        b = self.nlp_builder
-        u = np.tile(control_guess(self.problem), (self.N, 1))
-        xs = simulate_guess(self.problem, u, p, x0, self.grid(), w, r)
-        w0 = self._w0.copy()
-        for k, idx in enumerate(b.index("x")):
-            w0[idx] = xs[k]
-        for k, idx in enumerate(b.index("u")):
-            w0[idx] = u[k]
-        return w0

@@ -19,12 +19,20 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from baselines.ocp import Transcription, control_guess, simulate_guess
+from baselines.ocp import Transcription
 from ocp_envs.core.task import Problem
 from ocp_envs.core.validation import check_int
 
 SCHEMES = ("radau", "legendre")
 CONTROLS = ("piecewise", "points")
+
+
+def check_collocation(degree: int, scheme: str, elements: int) -> tuple[int, str, int]:
+    """Validated ``(degree, scheme, elements)`` of a collocation."""
+    degree = check_int("degree", degree, 1, 9)
+    if scheme not in SCHEMES:
+        raise ValueError(f"scheme = {scheme!r} is not supported; allowed: {', '.join(SCHEMES)}")
+    return degree, scheme, check_int("elements", elements, 1, 1000)
 
 
 @cache
@@ -73,15 +81,11 @@ class DirectCollocation(Transcription):
         control: str = "piecewise",
         **kwargs: Any,
     ):
-        self.degree = check_int("degree", degree, 1, 9)
-        if scheme not in SCHEMES:
-            raise ValueError(f"scheme = {scheme!r} is not supported; allowed: {', '.join(SCHEMES)}")
+        self.degree, self.scheme, self.elements = check_collocation(degree, scheme, elements)
         if control not in CONTROLS:
             raise ValueError(
                 f"control = {control!r} is not supported; allowed: {', '.join(CONTROLS)}"
             )
-        self.scheme = scheme
-        self.elements = check_int("elements", elements, 1, 1000)
         self.control = control
         super().__init__(problem, n_intervals, **kwargs)
 
@@ -191,15 +195,10 @@ class DirectCollocation(Transcription):
 
     def _guess(self, x0, p, w, r) -> np.ndarray:
         m, b = self.problem.model, self.nlp_builder
-        u = np.tile(control_guess(self.problem), (self.N, 1))
-        xs = simulate_guess(self.problem, u, p, x0, self.grid(), w, r)
-        w0 = self._w0.copy()
+        w0 = super()._guess(x0, p, w, r)
+        xs = b.extract("x", w0)
         d, M = self.degree, self.elements
         tau = collocation_coefficients(d, self.scheme)[0]
-        for k, idx in enumerate(b.index("x")):
-            w0[idx] = xs[k]
-        for k, idx in enumerate(b.index("u")):
-            w0[idx] = np.tile(u[k], idx.size // m.nu)
         # collocation and element-end states: linear between the grid states
         xc_idx = b.index("xc").reshape(self.N, M, d, m.nx)
         xe_idx = b.index("xe").reshape(self.N, M - 1, m.nx) if M > 1 else None

@@ -357,7 +357,17 @@ class Transcription:
         raise NotImplementedError
 
     def _guess(self, x0: np.ndarray, p: np.ndarray, w: np.ndarray, r: np.ndarray) -> np.ndarray:
-        raise NotImplementedError
+        """States on the grid from simulating a constant feasible control, that control on
+        every interval (what node-based transcriptions need; collocation adds its points)."""
+        b = self.nlp_builder
+        u = np.tile(control_guess(self.problem), (self.N, 1))
+        xs = simulate_guess(self.problem, u, p, x0, self.grid(), w, r)
+        w0 = self._w0.copy()
+        for k, idx in enumerate(b.index("x")):
+            w0[idx] = xs[k]
+        for k, idx in enumerate(b.index("u")):
+            w0[idx] = np.tile(u[k], idx.size // u.shape[1]) if u.shape[1] else w0[idx]
+        return w0
 
     def _points(self, wopt: np.ndarray, tf: float) -> dict[str, np.ndarray | None]:
         return {"t_points": None, "x_points": None, "u_points": None}

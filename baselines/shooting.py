@@ -12,9 +12,8 @@ from __future__ import annotations
 from typing import Any
 
 import casadi as ca
-import numpy as np
 
-from baselines.ocp import Transcription, control_guess, simulate_guess
+from baselines.ocp import Transcription
 from ocp_envs.core.simulator import Simulator, default_simulator
 from ocp_envs.core.task import Problem
 
@@ -90,14 +89,3 @@ class MultipleShooting(Transcription):
         J += pr.mayer_expr(X, p)
         self._register_final_time()
         return -pr.task.sign * J
-
-    def _guess(self, x0, p, w, r) -> np.ndarray:
-        b = self.nlp_builder
-        u = np.tile(control_guess(self.problem), (self.N, 1))
-        xs = simulate_guess(self.problem, u, p, x0, self.grid(), w, r)
-        w0 = self._w0.copy()
-        for k, idx in enumerate(b.index("x")):
-            w0[idx] = xs[k]
-        for k, idx in enumerate(b.index("u")):
-            w0[idx] = u[k]
-        return w0

@@ -12,8 +12,6 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
-import sys
 import time
 import traceback
 from collections.abc import Callable, Iterable, Sequence
@@ -28,6 +26,7 @@ import numpy as np
 from leaderboards.entries import ENTRIES, Context, get_entry
 from leaderboards.evaluate import EVAL_SEEDS, run_episode
 from leaderboards.store import ResultsStore, machine
+from ocp_envs.provenance import git_revision, versions
 
 BUDGETS = ("quick", "full")
 BACKENDS = ("local", "ray")
@@ -51,32 +50,6 @@ class JobSpec:
     @property
     def key(self) -> str:
         return f"{self.env_id}|{self.entry}|{self.budget}|seed={self.train_seed}"
-
-
-def git_revision() -> str:
-    here = Path(__file__).resolve().parent
-    try:
-        rev = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, check=True
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain"], cwd=here, capture_output=True, text=True, check=True
-        ).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    return rev + ("-dirty" if dirty else "")
-
-
-def versions() -> dict[str, str]:
-    import importlib.metadata as md
-
-    out = {"python": sys.version.split()[0]}
-    for pkg in ("ocp-envs", "numpy", "casadi", "gymnasium", "stable-baselines3", "torch"):
-        try:
-            out[pkg] = md.version(pkg)
-        except md.PackageNotFoundError:
-            pass
-    return out
 
 
 def _now() -> str:

@@ -39,7 +39,6 @@ import math
 import os
 import platform
 import re
-import subprocess
 import tempfile
 import time
 import warnings
@@ -64,6 +63,7 @@ from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckA
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
 import ocp_envs
+from ocp_envs.provenance import git_revision
 
 ALGOS: tuple[str, ...] = ("ppo", "sac", "td3")
 """The algorithms with a hyperparameter file."""
@@ -413,33 +413,6 @@ def learning_curve(
             (mark, float(np.mean([e[1] for e in last])), float(np.mean([e[2] for e in last])))
         )
     return curve
-
-
-def git_revision(path: Path | None = None) -> str:
-    """``git rev-parse HEAD`` of the checkout holding ``path`` (this package by default),
-    ``-dirty`` appended when ``git status --porcelain`` lists changes; ``"unknown"`` outside a
-    git checkout or without git."""
-    where = str(path or Path(__file__).resolve().parent)
-    try:
-        rev = subprocess.run(
-            ["git", "-C", where, "rev-parse", "HEAD"],
-            capture_output=True,
-            text=True,
-            timeout=20,
-            check=True,
-        ).stdout.strip()
-        status = subprocess.run(
-            ["git", "-C", where, "status", "--porcelain"],
-            capture_output=True,
-            text=True,
-            timeout=20,
-            check=True,
-        ).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-    if not rev:
-        return "unknown"
-    return f"{rev}-dirty" if status else rev
 
 
 def versions() -> dict[str, str]:
