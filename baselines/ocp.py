@@ -221,6 +221,22 @@ def control_guess(problem: Problem) -> np.ndarray:
     return np.clip(mid, lo, hi)
 
 
+def guess_step(problem: Problem) -> ca.Function:
+    """One RK4 interval (4 substeps) of symbolic length ``h``, clipped to the state bounds:
+    ``F(x, u, w0, w1, p, r0, r1, h) -> x_next`` (built once per transcription)."""
+    from ocp_envs.core.simulator import RK4Simulator
+
+    m = problem.model
+    nw, nr = m.nw, problem.nr
+    w0, w1 = ca.SX.sym("w0", nw), ca.SX.sym("w1", nw)
+    r0, r1 = ca.SX.sym("r0", nr), ca.SX.sym("r1", nr)
+    h = ca.SX.sym("h")
+    xn, _ = RK4Simulator(m, 1.0, substeps=4).transition(m.x, m.u, w0, w1, m.p, r0, r1, dt=h)
+    lo, hi = m.state_bounds
+    xn = ca.fmin(ca.fmax(xn, ca.DM(lo)), ca.DM(hi))
+    return ca.Function("guess_step", [m.x, m.u, w0, w1, m.p, r0, r1, h], [xn])
+
+
 def simulate_guess(
     problem: Problem,
     u: np.ndarray,
@@ -229,21 +245,37 @@ def simulate_guess(
     times: np.ndarray,
     w: np.ndarray,
     r: np.ndarray,
+    step: ca.Function | None = None,
+    accum: ca.Function | None = None,
 ) -> np.ndarray:
     """States on the control grid from simulating ``u`` with RK4 (an initial guess; stays finite
-    and inside the state bounds)."""
-    from ocp_envs.core.simulator import RK4Simulator
+    and inside the state bounds). ``step`` is :func:`guess_step`'s function and ``accum`` its
+    ``mapaccum`` over the grid, if already built.
 
-    m = problem.model
-    x_lo, x_hi = m.state_bounds
-    xs = [np.asarray(x0, dtype=float)]
-    for k in range(len(times) - 1):
-        sim = RK4Simulator(m, float(times[k + 1] - times[k]), substeps=4).function()
-        xn = np.array(sim(xs[-1], u[k], w[k], w[k + 1], p, r[k], r[k + 1])[0]).ravel()
-        if not np.all(np.isfinite(xn)):
-            xn = xs[-1]
-        xs.append(np.clip(xn, x_lo, x_hi))
-    return np.array(xs)
+    The whole grid is one call of the step's ``mapaccum``; if that leaves a non-finite state,
+    the grid is re-simulated interval by interval, holding the last finite state."""
+    step = guess_step(problem) if step is None else step
+    n = len(times) - 1
+    x0 = np.asarray(x0, dtype=float)
+    w, r = np.atleast_2d(w), np.atleast_2d(r)
+    args = (
+        np.asarray(u, dtype=float).T,
+        w[:n].T,
+        w[1 : n + 1].T,
+        np.tile(np.asarray(p, dtype=float).reshape(-1, 1), (1, n)),
+        r[:n].T,
+        r[1 : n + 1].T,
+        np.diff(times).reshape(1, -1),
+    )
+    accum = step.mapaccum(n) if accum is None else accum
+    xs = np.array(accum(x0, *args)).T
+    if np.all(np.isfinite(xs)):
+        return np.vstack([x0, xs])
+    out = [x0]
+    for k in range(n):
+        xn = np.array(step(out[-1], *(a[:, k] for a in args))).ravel()
+        out.append(xn if np.all(np.isfinite(xn)) else out[-1])
+    return np.array(out)
 
 
 def run_solver(
@@ -324,6 +356,9 @@ class Transcription:
         if self.free_time and solver == "fatrop":
             raise ValueError("solver = 'fatrop' needs a fixed final time (stage structure)")
         self.solver_name = solver
+        self._guess_step: tuple[ca.Function, ca.Function] | None = (
+            None  # built on the first cold solve
+        )
         self.tol = check_number("tol", tol, 0.0, 1e-2, low_open=True)
         m = problem.model
         S = self.symbolic
@@ -361,7 +396,10 @@ class Transcription:
         every interval (what node-based transcriptions need; collocation adds its points)."""
         b = self.nlp_builder
         u = np.tile(control_guess(self.problem), (self.N, 1))
-        xs = simulate_guess(self.problem, u, p, x0, self.grid(), w, r)
+        if self._guess_step is None:
+            step = guess_step(self.problem)
+            self._guess_step = (step, step.mapaccum(self.N))
+        xs = simulate_guess(self.problem, u, p, x0, self.grid(), w, r, *self._guess_step)
         w0 = self._w0.copy()
         for k, idx in enumerate(b.index("x")):
             w0[idx] = xs[k]
