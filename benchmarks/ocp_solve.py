@@ -253,6 +253,8 @@ def main() -> None:
             ("ours: shooting/fatrop", lambda p=prN: ours(MultipleShooting(p, solver="fatrop"))),
             ("anchor: casadi Opti collocation", lambda m=N: OptiCollocation(m).solve),
         ):
+            if label.startswith("anchor") and N > 400:
+                continue  # fails at N = 400 already, after minutes in Ipopt's restoration phase
             run, t_build = timed_build(make)
             t0 = time.perf_counter()
             J, status, iters = run()
