@@ -36,6 +36,11 @@ import ocp_envs  # noqa: F401
 from baselines.nmpc import NMPC
 from baselines.shooting import MultipleShooting
 
+# do-mpc (an anchor) drives casadi through numpy in the legacy way and warns on an unset
+# rterm; neither concerns what is measured
+warnings.filterwarnings("ignore", category=FutureWarning, module="casadi")
+warnings.filterwarnings("ignore", category=UserWarning, module="do_mpc")
+
 
 def closed_loop(env: gym.Env, act, episodes: int) -> tuple[list[float], list[float]]:
     """Step times (first step of each episode dropped) and episode objectives."""

@@ -45,6 +45,11 @@ from baselines.cmsc import CMSC
 from baselines.collocation import DirectCollocation
 from baselines.shooting import MultipleShooting
 
+# do-mpc (an anchor) drives casadi through numpy in the legacy way and warns on an unset
+# rterm; neither concerns what is measured
+warnings.filterwarnings("ignore", category=FutureWarning, module="casadi")
+warnings.filterwarnings("ignore", category=UserWarning, module="do_mpc")
+
 TOL = 1e-10
 P1, P2 = 1.0, 0.5
 X0 = (1.0, 0.0)
