@@ -120,7 +120,7 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
     from leaderboards.evaluate import EVAL_SEEDS
     from leaderboards.report import print_table, render
     from leaderboards.sweep import run_sweep
-    from ocp_envs.registry import env_ids
+    from ocp_envs.registry import leaderboard_ids
 
     if args.episodes < 1:
         raise ValueError(f"--episodes {args.episodes} must be >= 1")
@@ -132,7 +132,7 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
     db = args.db or f"results-{args.budget}.sqlite"
     entries = [e for part in (args.entries or []) for e in part.split(",") if e] or None
     store = run_sweep(
-        args.env or env_ids(),
+        args.env or leaderboard_ids(),
         entries,
         budget=args.budget,
         db=db,
@@ -148,7 +148,7 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
         store,
         args.report_dir or f"leaderboard-{args.budget}",
         command,
-        budget_note(args.budget, args.env or env_ids()),
+        budget_note(args.budget, args.env or leaderboard_ids()),
     )
     print_table(scores, "nominal")
     print_table(scores, "robust")
@@ -192,7 +192,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="RL training budget (see baselines/rl/hyperparams)",
     )
     p.add_argument("--episodes", type=int, default=10, help="evaluation episodes per job")
-    p.add_argument("--env", action="append", help="env id (repeatable; default: all)")
+    p.add_argument(
+        "--env",
+        action="append",
+        help="env id (repeatable; default: every env that has joined the leaderboard)",
+    )
     p.add_argument(
         "--entries",
         action="append",

@@ -20,6 +20,7 @@ class EnvInfo:
     summary: str
     reference: str  # the reference value of the default configuration, with its source
     robust_kwargs: dict | None = None  # the env arguments of the robustness (test) split
+    leaderboard: bool = False  # scored by `ocp-envs leaderboard` by default (see leaderboard_ids)
 
 
 ENVS: tuple[EnvInfo, ...] = (
@@ -29,6 +30,21 @@ ENVS: tuple[EnvInfo, ...] = (
         summary="batch reactor A->B, A->C: maximise x2(tf) with 20 piecewise-constant controls",
         reference="J* = 0.5732976 (N = 20; MODELS.md §1 [V])",
         robust_kwargs={"parameter_perturbation": 0.2},
+        leaderboard=True,
+    ),
+    EnvInfo(
+        id="ocp_envs/HydraulicRigSine-v0",
+        entry_point="ocp_envs.plants.hydraulic_rig.env:HydraulicRigSineEnv",
+        summary="seismic test rig, electro-hydraulic actuator: track 50 mm 1 Hz sine at 1 kHz",
+        reference="P-loop 200 V/m: amplitude ratio 0.966, max error 8.5 mm (MODELS.md §4 [V])",
+        robust_kwargs={"parameter_perturbation": 0.1, "measurement_noise": 1.0},
+    ),
+    EnvInfo(
+        id="ocp_envs/HydraulicRigSeismic-v0",
+        entry_point="ocp_envs.plants.hydraulic_rig.env:HydraulicRigSeismicEnv",
+        summary="seismic test rig with Bouc-Wen isolator: track earthquake-like records at 1 kHz",
+        reference="no published value; see BENCHMARKS.md (baselines/hydraulic_rig.py)",
+        robust_kwargs={"parameter_perturbation": 0.1, "measurement_noise": 1.0},
     ),
 )
 
@@ -42,6 +58,12 @@ def register_all() -> None:
 
 def env_ids() -> list[str]:
     return [e.id for e in ENVS]
+
+
+def leaderboard_ids() -> list[str]:
+    """The envs `ocp-envs leaderboard` scores when no ``--env`` is given: those whose
+    reference controllers and certified optimum the leaderboard's entries can build."""
+    return [e.id for e in ENVS if e.leaderboard]
 
 
 def get_info(env_id: str) -> EnvInfo:

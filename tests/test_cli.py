@@ -21,6 +21,8 @@ def test_leaderboard_runs_scores_and_reports(capsys, tmp_path):
     db = tmp_path / "r.sqlite"
     args = [
         "leaderboard",
+        "--env",
+        "ocp_envs/BatchReactor-v0",
         "--episodes",
         "2",
         "--entries",

@@ -42,6 +42,8 @@ def _cli(db: Path, tmp_path: Path, *extra: str) -> list[str]:
         "-m",
         "ocp_envs.cli",
         "leaderboard",
+        "--env",
+        ID,
         "--entries",
         ",".join(CHEAP),
         "--episodes",
