@@ -1,0 +1,5 @@
+"""Electro-hydraulic seismic test rig (MODELS.md §4, seed 002): model, tasks and envs."""
+
+from ocp_envs.plants.hydraulic_rig.model import ProjectedRK4Simulator, hydraulic_rig_model
+
+__all__ = ["ProjectedRK4Simulator", "hydraulic_rig_model"]

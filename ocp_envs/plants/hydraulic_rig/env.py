@@ -1,0 +1,292 @@
+"""``ocp_envs/HydraulicRigSine-v0`` and ``ocp_envs/HydraulicRigSeismic-v0``."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from ocp_envs.core.env import OCPEnv
+from ocp_envs.core.task import Problem
+from ocp_envs.core.validation import check_int, check_number
+from ocp_envs.plants.hydraulic_rig.model import ProjectedRK4Simulator, hydraulic_rig_model
+from ocp_envs.plants.hydraulic_rig.tasks import EVALUATION_RECORDS, seismic_task, sine_task
+
+_COMMON_DOC = """
+    ## Action Space
+    ``Box(-10.0, 10.0, (1,), float64)``
+
+    | Num | Action | Min | Max | Unit |
+    |-----|--------|-----|-----|------|
+    | 0   | valve input voltage ``u`` | -10 | 10 | V |
+
+    Actions outside the bounds are clipped; ``info["action_clipped"]`` and
+    ``info["action_violation"]`` report it. NaN or infinite actions raise ``ValueError``.
+
+    ## Observation Space
+    ``Box(low, high, (5 + preview_steps,), float64)``
+
+    | Num | Observation | Min | Max | Unit |
+    |-----|-------------|-----|-----|------|
+    | 0 | measured table position ``y_m`` | -0.2 | 0.2 | m |
+    | 1 | measured load pressure ``P_m = PA - PB`` | -40 | 40 | MPa |
+    | 2 | measured spool position ``v_m`` (normalised, 1 = fully open) | -1.5 | 1.5 | 1 |
+    | 3 | time ``t`` | 0 | ``duration`` | s |
+    | 4 + j | reference preview ``y_ref(t + j dt)``, ``j = 0 .. preview_steps`` | -0.2 | 0.2 | m |
+
+    What a rig measures (seed 002: magnetostrictive position sensor, chamber pressure
+    transducers, the valve's LVDT); the table velocity, spool velocity and the specimen's
+    hysteretic state are not measured. With ``measurement_noise = s > 0`` the measurements carry
+    additive Gaussian noise of standard deviation ``s`` times (20 um, 0.05 MPa, 0.002), clipped
+    to the sensor range; the true state is ``env.unwrapped.state`` (model order
+    ``y [m], yd [m/s], P [MPa], v [1], vd [1/s]`` (``, z [1]`` with the specimen)).
+    ``info["reference"]`` is ``y_ref`` at the observation's time [m].
+
+    ## Rewards
+    ``-dJ`` per step, with the objective (minimised, in mm^2 s)
+    ``J = int [(1000 (y - y_ref))^2 + 1e-3 u^2] dt``: the integrated squared tracking error in
+    mm^2 plus a small valve-effort term (1e-3 mm^2/V^2: at the full 10 V it equals a 0.32 mm
+    error). The integral runs along the simulated trajectory inside each step (RK4 quadrature,
+    ``y_ref`` linear between grid points), so ``sum(rewards) = -info["objective"]``. At the end of
+    the episode ``info["rms_error_mm"]`` and ``info["max_error_mm"]`` give the RMS and maximum
+    of ``y - y_ref`` over the control grid (true position, whole episode) in mm.
+    ``info["constraints"]`` holds the stroke constraints ``y_min``, ``y_max`` (``g <= 0``, m).
+
+    ## Starting State
+    At rest, centred, with zero load pressure: ``x(0) = 0``. With
+    ``parameter_perturbation = a > 0`` each episode draws ``p_i <- p_i (1 + d_i)``,
+    ``d_i ~ U(-a, a)``, for the rig's parameters (mass, area, bulk modulus, volume, flow gains,
+    dead zone, valve dynamics and gains, friction; not the supply pressure) and, with the
+    specimen, its stiffness and yield displacement; ``info["parameters"]`` of ``reset`` lists
+    the episode's values.
+
+    ## Episode End
+    Terminated after ``duration / 1 ms`` steps; no truncation (the time is observed). A stroke
+    violation is reported in ``info["violation"]``; the table is not stopped mechanically.
+
+    ## Simulation
+    The exact non-smooth plant (:mod:`ocp_envs.plants.hydraulic_rig.model`: Karnopp stick-slip
+    Coulomb friction, dead zone, signed square-root flow law, pressure kept inside
+    ``[-Ps, Ps]``) by RK4 with ``substeps`` (default 4, 0.25 ms) per 1 ms control interval, the
+    control held constant over the interval. Accuracy against a Radau solution at
+    ``rtol = 1e-10`` is tested (``tests/test_hydraulic_rig.py``).
+"""
+
+
+class HydraulicRigEnv(OCPEnv):
+    """A tracking task on the rig; adds the reference preview to the observation (generic
+    :class:`~ocp_envs.core.env.OCPEnv` otherwise)."""
+
+    def __init__(self, problem: Problem, preview_steps: int, substeps: int = 4):
+        self.preview_steps = check_int("preview_steps", preview_steps, 0, 1000)
+        sim = ProjectedRK4Simulator(problem.model, problem.dt, substeps)
+        super().__init__(problem, sim)
+        base = self.observation_space
+        n = self.preview_steps + 1
+        self.observation_space = gym.spaces.Box(
+            np.concatenate([base.low, np.full(n, -0.2)]),
+            np.concatenate([base.high, np.full(n, 0.2)]),
+            dtype=np.float64,
+        )
+        self._ref = np.zeros(problem.task.n_steps + n + 1)
+        self._obs = np.zeros(self.observation_space.shape[0])
+        self._nb = base.shape[0]
+        self._sq_err = 0.0
+        self._max_err = 0.0
+
+    @property
+    def reference_grid(self) -> np.ndarray:
+        """The episode's reference ``y_ref(k dt)`` [m], ``k = 0 .. n_steps + preview_steps``."""
+        return self._ref[: self.problem.task.n_steps + self.preview_steps + 1].copy()
+
+    def _observe(self, obs: np.ndarray, k: int) -> np.ndarray:
+        out = self._obs
+        out[: self._nb] = obs
+        out[self._nb :] = self._ref[k : k + self.preview_steps + 1]
+        return out.copy()
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        obs, info = super().reset(seed=seed, options=options)
+        g = self._signal.r_grid
+        n = min(len(g), len(self._ref))
+        self._ref[:n] = g[:n]
+        self._ref[n:] = g[-1]
+        self._sq_err = 0.0
+        self._max_err = 0.0
+        info["reference"] = float(self._ref[0])
+        return self._observe(obs, 0), info
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = super().step(action)
+        k = self._k
+        r = self._ref[k]
+        e = abs(self._in_x[0] - r)
+        self._sq_err += e * e
+        if e > self._max_err:
+            self._max_err = e
+        info["reference"] = float(r)
+        if terminated:
+            info["rms_error_mm"] = 1e3 * math.sqrt(self._sq_err / k)
+            info["max_error_mm"] = 1e3 * self._max_err
+        return self._observe(obs, k), reward, terminated, truncated, info
+
+
+def _common_checks(duration, preview_steps, measurement_noise, parameter_perturbation, substeps):
+    duration = check_number("duration", duration, 0.0, 600.0, low_open=True)
+    if abs(round(duration * 1000) - duration * 1000) > 1e-6:
+        raise ValueError(f"duration = {duration!r} s must be a whole number of 1 ms steps")
+    return (
+        duration,
+        check_int("preview_steps", preview_steps, 0, 1000),
+        check_number("measurement_noise", measurement_noise, 0.0, 100.0),
+        check_number("parameter_perturbation", parameter_perturbation, 0.0, 0.5),
+        check_int("substeps", substeps, 1, 100),
+    )
+
+
+class HydraulicRigSineEnv(HydraulicRigEnv):
+    __doc__ = (
+        """Track a sine with the electro-hydraulic actuator of a seismic-isolator test rig.
+
+    ## Description
+    The rig of seed 002 (MODELS.md §4): a 1500 kg sliding table driven by a double-ended
+    hydraulic cylinder (Ap = 0.0125 m^2, 21 MPa supply) through a four-way proportional valve
+    with a dead zone (|v| <= 0.03) and 40 Hz second-order dynamics; Coulomb (1.5 kN) and viscous
+    friction; hydraulic resonance at 51 Hz. Fifth-order state ``(y, yd, P, v, vd)``. The table
+    must follow ``y_ref = amplitude sin(2 pi frequency t)`` (the seed's test signal, 50 mm at
+    1 Hz, by default) from rest, at a 1 kHz control rate, without a specimen (the seed's model
+    refers to the machine without an isolator).
+"""
+        + _COMMON_DOC
+        + """
+    ## Arguments
+    ```python
+    gym.make("ocp_envs/HydraulicRigSine-v0", amplitude=0.05, frequency=1.0, duration=5.0,
+             preview_steps=20, measurement_noise=0.0, parameter_perturbation=0.0, substeps=4)
+    ```
+
+    | Argument | Default | Allowed | Meaning |
+    |----------|---------|---------|---------|
+    | ``amplitude`` | 0.05 | (0, 0.2] m | sine amplitude |
+    | ``frequency`` | 1.0 | (0, 20] Hz, with amplitude * 2 pi frequency <= 2.2 m/s | |
+    | ``duration`` | 5.0 | (0, 600] s, whole ms | episode length |
+    | ``preview_steps`` | 20 | integer 0 ... 1000 | reference preview length (1 ms apart) |
+    | ``measurement_noise`` | 0 | [0, 100] | multiple of the nominal sensor noise |
+    | ``parameter_perturbation`` | 0 | [0, 0.5] | relative half-width of the perturbation |
+    | ``substeps`` | 4 | integer 1 ... 100 | RK4 substeps per 1 ms step |
+
+    ## Reference values
+    MODELS.md §4 [V], reproduced by ``tests/test_hydraulic_rig.py``: the proportional loop
+    ``u = 200 (y_ref - y)`` V/m tracks the default sine with amplitude ratio 0.966 and max
+    error 8.5 mm after the transient (max speed 0.31 m/s, max force 43 kN); an EKF on that loop
+    identifies ``G(s) = k / (tau s + 1)`` with k = 1.00, tau = 28-29 ms. The controllers of
+    ``baselines/hydraulic_rig.py`` and their scores are in BENCHMARKS.md.
+
+    ## Version History
+    - v0: initial release.
+    """
+    )
+
+    def __init__(
+        self,
+        amplitude: float = 0.05,
+        frequency: float = 1.0,
+        duration: float = 5.0,
+        preview_steps: int = 20,
+        measurement_noise: float = 0.0,
+        parameter_perturbation: float = 0.0,
+        substeps: int = 4,
+        render_mode: str | None = None,
+    ):
+        amplitude = check_number("amplitude", amplitude, 0.0, 0.2, low_open=True)
+        frequency = check_number("frequency", frequency, 0.0, 20.0, low_open=True)
+        duration, preview_steps, noise, pert, substeps = _common_checks(
+            duration, preview_steps, measurement_noise, parameter_perturbation, substeps
+        )
+        model = hydraulic_rig_model()
+        task = sine_task(model, amplitude, frequency, duration, preview_steps, noise, pert)
+        if render_mode is not None:
+            raise ValueError(f"render_mode = {render_mode!r} is not supported; allowed: None")
+        super().__init__(Problem(model, task, model.default_parameters()), preview_steps, substeps)
+
+
+class HydraulicRigSeismicEnv(HydraulicRigEnv):
+    __doc__ = (
+        """Reproduce an earthquake-like displacement record on the test rig with a hysteretic
+    specimen mounted.
+
+    ## Description
+    The rig of ``HydraulicRigSine-v0`` (MODELS.md §4, seed 002) used as a seismic simulator for
+    a base isolator: an elastomeric bearing between the table and the reaction structure, a
+    Bouc-Wen element (initial stiffness 1 kN/mm, post-yield ratio 0.3, yield displacement 5 mm;
+    about 19 kN at 50 mm) whose hysteretic force acts on the table and is not known to the
+    controller (its state ``z`` is not measured). Sixth-order state ``(y, yd, P, v, vd, z)``.
+    The table must follow a band-limited earthquake-like displacement record (Clough-Penzien
+    spectrum, 0.1-5 Hz, smooth envelope, starting and ending at rest, scaled to stay within
+    ``peak_displacement``, ``peak_velocity`` and 1 g; see
+    :mod:`ocp_envs.plants.hydraulic_rig.tasks`). With ``record=None`` each episode draws a
+    fresh record from its seed (training); ``record=i`` fixes evaluation record ``i`` of the ten
+    in ``EVALUATION_RECORDS``.
+"""
+        + _COMMON_DOC
+        + """
+    ## Arguments
+    ```python
+    gym.make("ocp_envs/HydraulicRigSeismic-v0", duration=10.0, peak_displacement=0.1,
+             peak_velocity=0.5, record=None, preview_steps=20, measurement_noise=0.0,
+             parameter_perturbation=0.0, specimen=True, substeps=4)
+    ```
+
+    | Argument | Default | Allowed | Meaning |
+    |----------|---------|---------|---------|
+    | ``duration`` | 10.0 | [2, 600] s, whole ms | record and episode length |
+    | ``peak_displacement`` | 0.1 | (0, 0.18] m | displacement limit of the record (stroke 0.2) |
+    | ``peak_velocity`` | 0.5 | (0, 2.0] m/s | speed limit of the record (rig: 2.2 m/s) |
+    | ``record`` | None | None or 0 ... 9 | fixed evaluation record, or random per episode |
+    | ``preview_steps`` | 20 | integer 0 ... 1000 | reference preview length (1 ms apart) |
+    | ``measurement_noise`` | 0 | [0, 100] | multiple of the nominal sensor noise |
+    | ``parameter_perturbation`` | 0 | [0, 0.5] | relative half-width of the perturbation |
+    | ``specimen`` | True | bool | mount the Bouc-Wen specimen |
+    | ``substeps`` | 4 | integer 1 ... 100 | RK4 substeps per 1 ms step |
+
+    ## Reference values
+    The controllers of ``baselines/hydraulic_rig.py`` and their scores are in BENCHMARKS.md.
+
+    ## Version History
+    - v0: initial release.
+    """
+    )
+
+    def __init__(
+        self,
+        duration: float = 10.0,
+        peak_displacement: float = 0.1,
+        peak_velocity: float = 0.5,
+        record: int | None = None,
+        preview_steps: int = 20,
+        measurement_noise: float = 0.0,
+        parameter_perturbation: float = 0.0,
+        specimen: bool = True,
+        substeps: int = 4,
+        render_mode: str | None = None,
+    ):
+        duration, preview_steps, noise, pert, substeps = _common_checks(
+            duration, preview_steps, measurement_noise, parameter_perturbation, substeps
+        )
+        if duration < 2.0:
+            raise ValueError(f"duration = {duration!r} is outside the allowed range [2, 600] s")
+        peak_d = check_number("peak_displacement", peak_displacement, 0.0, 0.18, low_open=True)
+        peak_v = check_number("peak_velocity", peak_velocity, 0.0, 2.0, low_open=True)
+        if record is not None:
+            record = check_int("record", record, 0, len(EVALUATION_RECORDS) - 1)
+        if not isinstance(specimen, bool | np.bool_):
+            raise ValueError(f"specimen = {specimen!r} must be True or False")
+        if render_mode is not None:
+            raise ValueError(f"render_mode = {render_mode!r} is not supported; allowed: None")
+        model = hydraulic_rig_model(specimen=bool(specimen))
+        task = seismic_task(model, duration, peak_d, peak_v, record, preview_steps, noise, pert)
+        super().__init__(Problem(model, task, model.default_parameters()), preview_steps, substeps)
