@@ -46,6 +46,34 @@ ENVS: tuple[EnvInfo, ...] = (
         reference="no published value; see BENCHMARKS.md (baselines/hydraulic_rig.py)",
         robust_kwargs={"parameter_perturbation": 0.1, "measurement_noise": 1.0},
     ),
+    EnvInfo(
+        id="ocp_envs/ManutecR3MinEnergy-v0",
+        entry_point="ocp_envs.plants.manutec_r3.env:ManutecR3MinEnergyEnv",
+        summary="Manutec r3 robot (MuJoCo): benchmark motion in 0.53 s with minimum sum u^2 dt",
+        reference="J* = 20.40610 V^2 s (continuous, closed form; MODELS.md §2 [S] PSOPT)",
+        robust_kwargs={"random_payload": True, "payload_max": 3.0},
+    ),
+    EnvInfo(
+        id="ocp_envs/ManutecR3MinTime-v0",
+        entry_point="ocp_envs.plants.manutec_r3.env:ManutecR3MinTimeEnv",
+        summary="Manutec r3 robot (MuJoCo): reach the target at rest in minimum time",
+        reference="tf* = 0.495191 s (continuous, closed form; MODELS.md §2 [V])",
+        robust_kwargs={"random_payload": True},
+    ),
+    EnvInfo(
+        id="ocp_envs/ManutecR3Reach-v0",
+        entry_point="ocp_envs.plants.manutec_r3.env:ManutecR3ReachEnv",
+        summary="Manutec r3 robot (MuJoCo): random start/target in 1.5 s with minimum energy",
+        reference="per-draw optimum by baselines/manutec_r3.py (no published value)",
+        robust_kwargs={"random_payload": True},
+    ),
+    EnvInfo(
+        id="ocp_envs/ManutecR3Obstacle-v0",
+        entry_point="ocp_envs.plants.manutec_r3.env:ManutecR3ObstacleEnv",
+        summary="Manutec r3 robot (MuJoCo): benchmark motion in 0.8 s around a box obstacle",
+        reference="optimum by baselines/manutec_r3.py (no published value)",
+        robust_kwargs={"random_payload": True, "payload_max": 3.0},
+    ),
 )
 
 

@@ -1,0 +1,267 @@
+"""Tasks on the Manutec r3 (MODELS.md §2): minimum energy, minimum time, reach, obstacle.
+
+All tasks move the robot from rest at ``q0`` to rest at a target ``qT``. The target enters as a
+terminal constraint ``target_distance``: with the weighted distance
+
+    d = sqrt(|q - qT|^2 + (T_V |q'|)^2)   [rad],   T_V = 0.1 s,
+
+the constraint is ``g = (d^2 - tol^2) / (2 tol) <= 0`` (smooth, in rad, ``g ~ d - tol`` near the
+boundary); ``tol`` is the success tolerance (default :data:`SUCCESS_TOL` = 0.01 rad). The optimal-
+control baselines fix the final state exactly; the envs report ``g``.
+
+Joint-angle and joint-speed bounds are path constraints that restate the state bounds.
+The obstacle task adds a box that the straight joint-space motion hits; its constraints are
+``obstacle:<point>`` = ``radius - signed distance(point, box)`` [m] for points along arm 3.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ocp_envs.core.model import PlantModel
+from ocp_envs.core.task import Constraint, Task, state_bound_constraints
+from ocp_envs.core.validation import check_int, check_number
+from ocp_envs.plants.manutec_r3.model import forward_kinematics
+from ocp_envs.plants.manutec_r3.parameters import NOMINAL, START, TARGET, ManutecR3Parameters
+
+SUCCESS_TOL = 0.01
+"""Default success tolerance on the weighted terminal distance ``d`` [rad]."""
+
+SPEED_WEIGHT = 0.1
+"""``T_V`` [s]: joint speeds enter the terminal distance as ``T_V |q'|`` (0.1 rad/s ~ 0.01 rad)."""
+
+ENERGY_TF = 0.53
+"""Final time of the minimum-energy benchmark [s] (MODELS.md §2)."""
+
+MIN_TIME_BOUNDS = (0.2, 1.0)
+"""Free-final-time bounds of the minimum-time task [s]."""
+
+
+def _check_q(name: str, q: Sequence[float], prm: ManutecR3Parameters) -> tuple[float, ...]:
+    try:
+        qq = tuple(float(v) for v in q)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} = {q!r} must be three joint angles [rad]") from None
+    if len(qq) != 3:
+        raise ValueError(f"{name} = {q!r} must be three joint angles [rad]")
+    for i, v in enumerate(qq):
+        check_number(f"{name}[{i}]", v, -prm.q_max[i], prm.q_max[i])
+    return qq
+
+
+def target_distance(x, q_target: Sequence[float]) -> ca.SX:
+    """Weighted distance ``d`` [rad] of the state (a Symbols view or a 6-vector) from rest at
+    ``q_target``."""
+    xv = x.vector if hasattr(x, "vector") else x
+    dq = xv[0:3] - ca.DM(list(q_target))
+    return ca.sqrt(ca.sumsqr(dq) + SPEED_WEIGHT**2 * ca.sumsqr(xv[3:6]))
+
+
+def target_constraint(q_target: Sequence[float], tol: float = SUCCESS_TOL) -> Constraint:
+    """Terminal ``(d^2 - tol^2) / (2 tol) <= 0`` [rad] (``d`` by :func:`target_distance`)."""
+    qt = tuple(float(v) for v in q_target)
+
+    def expr(x, p):
+        xv = x.vector
+        dq = xv[0:3] - ca.DM(list(qt))
+        d2 = ca.sumsqr(dq) + SPEED_WEIGHT**2 * ca.sumsqr(xv[3:6])
+        return (d2 - tol**2) / (2 * tol)
+
+    return Constraint(
+        "target_distance",
+        expr,
+        "rad",
+        f"weighted distance from rest at qT = {qt} within {tol:g} rad",
+    )
+
+
+def _initial(model: PlantModel, q0: Sequence[float]) -> dict[str, float]:
+    return dict(zip(model.state_names, (*map(float, q0), 0.0, 0.0, 0.0), strict=True))
+
+
+def energy(x, u, w, p, r) -> ca.SX:
+    """Running cost ``sum u_i^2`` [V^2]."""
+    return u.u1**2 + u.u2**2 + u.u3**2
+
+
+def min_energy_task(
+    model: PlantModel,
+    horizon: float = ENERGY_TF,
+    n_steps: int = 106,
+    q0: Sequence[float] = START,
+    q_target: Sequence[float] = TARGET,
+    tol: float = SUCCESS_TOL,
+    extra_path: tuple[Constraint, ...] = (),
+    name: str = "min_energy",
+    prm: ManutecR3Parameters = NOMINAL,
+) -> Task:
+    """``min int_0^tf sum u_i^2 dt`` [V^2 s] from rest at ``q0`` to rest at ``q_target``."""
+    return Task(
+        name=name,
+        description=f"minimum energy q0 -> qT in tf = {horizon:g} s (MODELS.md §2)",
+        horizon=check_number("horizon", horizon, 0.0, 100.0, low_open=True),
+        n_steps=check_int("n_steps", n_steps, 1, 1_000_000),
+        initial_state=_initial(model, _check_q("q0", q0, prm)),
+        lagrange=energy,
+        path_constraints=state_bound_constraints(model) + tuple(extra_path),
+        terminal_constraints=(target_constraint(_check_q("q_target", q_target, prm), tol),),
+    )
+
+
+def min_time_task(
+    model: PlantModel,
+    n_steps: int = 100,
+    q0: Sequence[float] = START,
+    q_target: Sequence[float] = TARGET,
+    tol: float = SUCCESS_TOL,
+    final_time_bounds: tuple[float, float] = MIN_TIME_BOUNDS,
+    prm: ManutecR3Parameters = NOMINAL,
+) -> Task:
+    """``min tf`` (free final time, ``lagrange = 1``) from rest at ``q0`` to rest at ``q_target``;
+    ``horizon`` = 0.5 s is the initial guess."""
+    return Task(
+        name="min_time",
+        description="minimum time q0 -> qT (MODELS.md §2)",
+        horizon=0.5,
+        n_steps=check_int("n_steps", n_steps, 1, 1_000_000),
+        initial_state=_initial(model, _check_q("q0", q0, prm)),
+        lagrange=lambda x, u, w, p, r: ca.SX(1.0),
+        path_constraints=state_bound_constraints(model),
+        terminal_constraints=(target_constraint(_check_q("q_target", q_target, prm), tol),),
+        final_time_bounds=final_time_bounds,
+    )
+
+
+# ---- reach: random start and target ----------------------------------------------------------
+REACH_HORIZON = 1.5
+"""Duration of a reach episode [s]."""
+
+REACH_MARGIN = 0.8
+"""Start and target are drawn inside ``REACH_MARGIN * q_max``."""
+
+REACH_STEP = (1.5, 0.75, 1.5)
+"""Largest per-joint displacement ``|qT_i - q0_i|`` of a reach draw [rad] (feasible in 1.5 s at
+the speed bounds, with margin)."""
+
+REACH_EVAL_SEEDS: tuple[int, ...] = tuple(range(1000, 1010))
+"""The fixed evaluation draws of the reach env (the leaderboard's seeds)."""
+
+
+def sample_reach(
+    rng: np.random.Generator, prm: ManutecR3Parameters = NOMINAL
+) -> tuple[np.ndarray, np.ndarray]:
+    """A start and a target configuration [rad] from ``rng``: both uniform in
+    ``REACH_MARGIN * q_max``, the target within :data:`REACH_STEP` of the start."""
+    lim = REACH_MARGIN * np.asarray(prm.q_max)
+    q0 = rng.uniform(-lim, lim)
+    step = np.asarray(REACH_STEP)
+    lo, hi = np.maximum(q0 - step, -lim), np.minimum(q0 + step, lim)
+    return q0, rng.uniform(lo, hi)
+
+
+# ---- obstacle work cell ----------------------------------------------------------------------
+@dataclass(frozen=True)
+class Box:
+    """An axis-aligned box obstacle: ``center`` and ``half`` extents [m], base frame."""
+
+    center: tuple[float, float, float]
+    half: tuple[float, float, float]
+
+
+OBSTACLE = Box(center=(-0.62, 1.18, 0.18), half=(0.12, 0.12, 0.12))
+"""The work-cell box: in the way of the tool on the straight joint-space motion START -> TARGET
+(tests check that this motion collides)."""
+
+COLLISION_POINTS = (0.5, 0.75, 1.0)
+"""Fractions along arm 3 (elbow 0, tip 1) of the collision spheres."""
+
+COLLISION_RADIUS = 0.06
+"""Radius of the collision spheres along arm 3 [m]."""
+
+OBSTACLE_TF = 0.8
+"""Final time of the obstacle task [s] (minimum energy around the box)."""
+
+
+def box_signed_distance(p, box: Box = OBSTACLE, eps: float = 1e-6):
+    """Signed distance [m] of a point from the box (negative inside), CasADi.
+    ``eps`` smooths the Euclidean norm where the point touches the box."""
+    a = ca.fabs(p - ca.DM(box.center)) - ca.DM(box.half)
+    outside = ca.sqrt(ca.sumsqr(ca.fmax(a, 0.0)) + eps**2) - eps
+    inside = ca.fmin(ca.mmax(a), 0.0)
+    return outside + inside
+
+
+def box_signed_distance_np(p: np.ndarray, box: Box = OBSTACLE) -> np.ndarray:
+    """Signed distance [m] of points ``p`` (shape ``(..., 3)``) from the box, numpy."""
+    a = np.abs(np.asarray(p) - np.asarray(box.center)) - np.asarray(box.half)
+    outside = np.linalg.norm(np.maximum(a, 0.0), axis=-1)
+    return outside + np.minimum(a.max(axis=-1), 0.0)
+
+
+def obstacle_constraints(
+    prm: ManutecR3Parameters = NOMINAL, box: Box = OBSTACLE
+) -> tuple[Constraint, ...]:
+    """``radius - signed distance <= 0`` [m] for each collision sphere along arm 3."""
+    out = []
+    for s in COLLISION_POINTS:
+
+        def expr(x, u, w, p, r, s=s):
+            q = x.vector[0:3]
+            return COLLISION_RADIUS - box_signed_distance(
+                forward_kinematics(q, prm)["arm3"](s), box
+            )
+
+        out.append(
+            Constraint(
+                f"obstacle_{round(100 * s)}",
+                expr,
+                "m",
+                f"sphere r = {COLLISION_RADIUS} m at {s:g} of arm 3 clear of the box",
+            )
+        )
+    return tuple(out)
+
+
+def obstacle_task(
+    model: PlantModel,
+    horizon: float = OBSTACLE_TF,
+    n_steps: int = 160,
+    prm: ManutecR3Parameters = NOMINAL,
+    box: Box = OBSTACLE,
+) -> Task:
+    """Minimum energy START -> TARGET in ``horizon`` around the work-cell box."""
+    return min_energy_task(
+        model,
+        horizon=horizon,
+        n_steps=n_steps,
+        extra_path=obstacle_constraints(prm, box),
+        name="obstacle",
+        prm=prm,
+    )
+
+
+def straight_line(q0: Sequence[float], qT: Sequence[float], n: int = 201) -> np.ndarray:
+    """Configurations on the straight joint-space segment ``q0 -> qT``, shape ``(n, 3)``."""
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    return (1 - s) * np.asarray(q0, dtype=float) + s * np.asarray(qT, dtype=float)
+
+
+__all__ = [
+    "OBSTACLE",
+    "SUCCESS_TOL",
+    "Box",
+    "box_signed_distance",
+    "box_signed_distance_np",
+    "min_energy_task",
+    "min_time_task",
+    "obstacle_constraints",
+    "obstacle_task",
+    "sample_reach",
+    "straight_line",
+    "target_constraint",
+    "target_distance",
+]
