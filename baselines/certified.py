@@ -78,6 +78,26 @@ def _key(env_id: str, kwargs: dict[str, Any], fingerprint: str) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
+@dataclass(frozen=True)
+class EpisodeOptimum:
+    """The optimum of one episode (``env.reset(seed=seed)``) of an env, for plants whose
+    episodes differ by seed (random references, payloads, perturbed parameters), as the
+    leaderboard needs it per evaluation episode.
+
+    ``objective`` is ``info["objective"]`` at the end of replaying ``controls`` in the env
+    from ``reset(seed=seed)`` (the number the leaderboard scores against); ``solver_objective``
+    the optimiser's own value (``nan`` if it has none); ``controls`` the open-loop controls,
+    shape ``(steps, nu)``.
+    """
+
+    seed: int
+    objective: float
+    controls: np.ndarray
+    solver_objective: float
+    success: bool
+    message: str = ""
+
+
 def replay(env: gym.Env, controls: np.ndarray, seed: int = 0) -> float:
     """``info["objective"]`` at the end of applying ``controls`` from ``reset(seed)``."""
     env.reset(seed=seed)
