@@ -79,3 +79,42 @@ class OpenLoopPolicy:
         u = self.controls[self._k]
         self._k += 1
         return u.copy(), state
+
+
+class SeedReplayPolicy:
+    """Replays, in each episode, the open-loop controls computed for that episode's seed (the
+    per-episode optima of the leaderboard). ``reset(seed)`` selects the sequence; an episode
+    that outlasts its sequence (e.g. a minimum-time task whose tolerance is reached a step
+    later in the simulator than in the optimiser) holds the last control.
+    """
+
+    name = "seed-replay"
+
+    def __init__(self, controls: dict[int, np.ndarray], name: str = "seed-replay"):
+        if not controls:
+            raise ValueError("controls must map at least one episode seed to a control sequence")
+        self.controls: dict[int, np.ndarray] = {}
+        for seed, u in controls.items():
+            u = np.asarray(u, dtype=float)
+            if u.ndim != 2 or len(u) == 0 or not np.all(np.isfinite(u)):
+                raise ValueError(
+                    f"controls[{seed}] must be a finite, non-empty (steps, nu) array, "
+                    f"got shape {u.shape}"
+                )
+            self.controls[int(seed)] = u
+        self.name = name
+        self._u = next(iter(self.controls.values()))
+        self._k = 0
+
+    def reset(self, seed: int | None = None) -> None:
+        if seed is None or int(seed) not in self.controls:
+            raise ValueError(
+                f"no controls for episode seed {seed!r}; known seeds: {sorted(self.controls)}"
+            )
+        self._u = self.controls[int(seed)]
+        self._k = 0
+
+    def predict(self, obs: np.ndarray, state: Any = None, **_: Any) -> tuple[np.ndarray, Any]:
+        u = self._u[min(self._k, len(self._u) - 1)]
+        self._k += 1
+        return u.copy(), state

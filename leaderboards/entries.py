@@ -1,5 +1,8 @@
 """The leaderboard's entries: every controller that is scored, and how to build it for an env.
 
+Which entries apply to an env is its suite's choice (:mod:`leaderboards.suites`): the generic
+ones below, plus a plant's own controllers (``LEADERBOARD_ENTRIES`` of its baselines module).
+
 An entry is built per (env, training seed) inside a job. Learned entries (``ppo``, ``sac``,
 ``td3``) train first, with the budget of the sweep (``quick`` or ``full``, from the YAML
 hyperparameter files of :mod:`baselines.rl`), on three training seeds; the others are built
@@ -7,8 +10,8 @@ once (training seed 0).
 
 | entry | kind | what |
 |---|---|---|
-| ``certified-optimum`` | reference | the certified optimal controls replayed open loop (on |
-| | | the robustness split: the nominal optimum replayed on the perturbed plants) |
+| ``certified-optimum`` | reference | each evaluation episode's optimal controls replayed open loop |
+| | | (its ``J*``; on the robustness split the optimum of each perturbed episode) |
 | ``nmpc`` | controller | shrinking-horizon NMPC on the env's map, nominal model, observed state |
 | ``nmpc-ekf`` | controller | the same with an EKF that also estimates the parameters |
 | ``cmsc-open-loop`` | reference | the CMSC optimum replayed open loop |
@@ -41,6 +44,7 @@ class Built:
     train_seconds: float | None = None
     curve: list[tuple[int, float]] = field(default_factory=list)
     config: dict[str, Any] = field(default_factory=dict)
+    per_split: dict[str, Any] = field(default_factory=dict)  # a different policy per split
 
 
 @dataclass(frozen=True)
@@ -50,7 +54,8 @@ class Context:
     train_seed: int
     budget: str
     work_dir: Path
-    reference_controls: np.ndarray
+    reference_controls: dict[str, dict[int, np.ndarray]]  # split -> episode seed -> controls
+    env_kwargs: dict[str, Any] = field(default_factory=dict)  # the leaderboard's env arguments
 
 
 @dataclass(frozen=True)
@@ -63,11 +68,16 @@ class Entry:
 
 
 def _certified(ctx: Context) -> Built:
-    from baselines.simple import OpenLoopPolicy
+    from baselines.simple import SeedReplayPolicy
 
+    policies = {
+        split: SeedReplayPolicy(controls, "certified-optimum")
+        for split, controls in ctx.reference_controls.items()
+    }
     return Built(
-        OpenLoopPolicy(ctx.reference_controls, "certified-optimum"),
-        config={"controls": "certified reference (multiple shooting, env's map)"},
+        policies["nominal"],
+        config={"controls": "each episode's reference optimum (leaderboards/suites.py)"},
+        per_split=policies,
     )
 
 
@@ -146,7 +156,14 @@ def _learned(algo: str) -> Callable[[Context], Built]:
         from baselines.rl import RLPolicy, train
 
         out = ctx.work_dir / "models" / ctx.env_id.replace("/", "__") / f"{algo}-{ctx.train_seed}"
-        res = train(ctx.env_id, algo, ctx.train_seed, out_dir=out, budget=ctx.budget)
+        res = train(
+            ctx.env_id,
+            algo,
+            ctx.train_seed,
+            out_dir=out,
+            budget=ctx.budget,
+            env_kwargs=ctx.env_kwargs or None,
+        )
         policy = RLPolicy(out)
         policy.name = algo
         curve = [(int(c[0]), float(c[2])) for c in res.learning_curve]
@@ -176,10 +193,41 @@ ENTRIES: dict[str, Entry] = {
 }
 
 
-def get_entry(name: str) -> Entry:
+def _plant_entry(name: str, kind: str, builder: Callable[[gym.Env], Any]) -> Entry:
+    def build(ctx: Context) -> Built:
+        policy = builder(ctx.env)
+        policy.name = name
+        return Built(policy, config={"builder": f"{builder.__module__}.{builder.__name__}"})
+
+    return Entry(name, kind, build)
+
+
+def entries_for(env_id: str) -> dict[str, Entry]:
+    """The entries scored on ``env_id``: its suite's generic ones and its plant's own."""
+    from leaderboards.suites import suite_for
+
+    suite = suite_for(env_id)
+    plant = {n: _plant_entry(n, k, b) for n, (k, b) in suite.plant_entries().items()}
+    return {n: plant.get(n) or ENTRIES[n] for n in suite.entry_names()}
+
+
+def get_entry(name: str, env_id: str | None = None) -> Entry:
+    """An entry by name; with ``env_id``, among the entries of that env's suite."""
+    known = ENTRIES if env_id is None else entries_for(env_id)
     try:
-        return ENTRIES[name]
+        return known[name]
     except KeyError:
+        where = "" if env_id is None else f" for {env_id}"
         raise ValueError(
-            f"unknown entry or algorithm {name!r}; known: {', '.join(ENTRIES)}"
+            f"unknown entry or algorithm {name!r}{where}; known: {', '.join(known)}"
         ) from None
+
+
+def all_entry_names() -> list[str]:
+    """Every entry name of every registered env's suite (for argument checking)."""
+    from ocp_envs.registry import env_ids
+
+    names = list(ENTRIES)
+    for env_id in env_ids():
+        names += [n for n in entries_for(env_id) if n not in names]
+    return names

@@ -175,6 +175,24 @@ def _figures(store: ResultsStore, all_scores: list[Score], out_dir: Path) -> dic
     return out
 
 
+def _reference_line(ref: dict[str, Any]) -> str:
+    """The reference of an env's table: its certified optimum, or its per-episode optima."""
+    kwargs = ref.get("env_kwargs") or {}
+    scored = f" Scored with env arguments `{kwargs}`." if kwargs else ""
+    if not ref.get("per_episode"):
+        return (
+            f"certified optimum J* = {ref.get('replayed', float('nan')):.10g} "
+            f"({ref.get('method', '?')}, {ref.get('status', '?')}; collocation "
+            f"cross-check gap {ref.get('crosscheck_gap', float('nan')):.1e}).{scored}"
+        )
+    js = list((ref.get("nominal") or {}).values()) or [ref.get("objective", float("nan"))]
+    return (
+        f"reference J*: the optimum of each evaluation episode, mean {np.mean(js):.6g} "
+        f"(min {np.min(js):.6g}, max {np.max(js):.6g}; {ref.get('method', '?')}; "
+        f"{ref.get('status', '?')}).{scored}"
+    )
+
+
 def render(
     store: ResultsStore,
     out_dir: str | Path,
@@ -219,11 +237,7 @@ def render(
         robust = {s.entry: s for s in all_scores if s.env_id == env_id and s.split == "robust"}
         rows = _rows(nominal, robust)
         ref = refs.get(env_id, {})
-        ref_line = (
-            f"certified optimum J* = {ref.get('replayed', float('nan')):.10g} "
-            f"({ref.get('method', '?')}, {ref.get('status', '?')}; collocation "
-            f"cross-check gap {ref.get('crosscheck_gap', float('nan')):.1e})"
-        )
+        ref_line = _reference_line(ref)
         robust_line = ""
         if ref.get("robust_kwargs"):
             robust_line = (

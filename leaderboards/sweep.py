@@ -14,16 +14,16 @@ import json
 import os
 import time
 import traceback
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from leaderboards.entries import ENTRIES, Context, get_entry
+from leaderboards.entries import Context, all_entry_names, get_entry
 from leaderboards.evaluate import EVAL_SEEDS, run_episode
 from leaderboards.store import ResultsStore, machine
 from ocp_envs.provenance import git_revision, versions
@@ -41,11 +41,12 @@ class JobSpec:
     train_seed: int
     budget: str
     seeds: tuple[int, ...]
-    robust_kwargs: dict[str, Any] | None
-    reference_controls: tuple[tuple[float, ...], ...]
-    reference_nominal: float
+    robust_kwargs: dict[str, Any] | None  # the robust split's env arguments (all of them)
+    reference_controls: dict[str, dict[int, tuple[tuple[float, ...], ...]]]  # certified entry
+    reference_nominal: dict[int, float]  # J* per evaluation seed
     reference_robust: dict[int, float]
     work_dir: str
+    env_kwargs: dict[str, Any] | None = None  # the nominal split's env arguments
 
     @property
     def key(self) -> str:
@@ -69,27 +70,33 @@ def run_job(spec: JobSpec) -> dict[str, Any]:
     except ImportError:
         pass
     started = _now()
-    entry = get_entry(spec.entry)
-    env = gym.make(spec.env_id)
+    entry = get_entry(spec.entry, spec.env_id)
+    env_kwargs = dict(spec.env_kwargs or {})
+    env = gym.make(spec.env_id, **env_kwargs)
     ctx = Context(
         env,
         spec.env_id,
         spec.train_seed,
         spec.budget,
         Path(spec.work_dir),
-        np.array(spec.reference_controls),
+        {
+            split: {int(k): np.array(u) for k, u in per_seed.items()}
+            for split, per_seed in spec.reference_controls.items()
+        },
+        env_kwargs,
     )
     built = entry.build(ctx)
     rows: list[dict[str, Any]] = []
     trajectory = None
-    splits = [("nominal", {}, None)]
+    splits = [("nominal", None, spec.reference_nominal)]
     if spec.robust_kwargs:
         splits.append(("robust", spec.robust_kwargs, spec.reference_robust))
     for split, kwargs, refs in splits:
-        env_s = gym.make(spec.env_id, **kwargs) if kwargs else env
+        env_s = gym.make(spec.env_id, **kwargs) if kwargs is not None else env
+        policy = built.per_split.get(split, built.policy)
         for i, seed in enumerate(spec.seeds):
             record = split == "nominal" and i == 0
-            ep = run_episode(env_s, built.policy, seed, record=record)
+            ep = run_episode(env_s, policy, seed, record=record)
             if record:
                 trajectory = ep.trajectory
             rows.append(
@@ -102,7 +109,7 @@ def run_job(spec: JobSpec) -> dict[str, Any]:
                     "train_seed": spec.train_seed,
                     "episode_seed": seed,
                     "objective": ep.objective,
-                    "reference": spec.reference_nominal if refs is None else refs[seed],
+                    "reference": refs[seed],
                     "episode_return": ep.episode_return,
                     "max_violation": ep.max_violation,
                     "integrated_violation": ep.integrated_violation,
@@ -130,53 +137,57 @@ def run_job(spec: JobSpec) -> dict[str, Any]:
     return {"job": job, "episodes": rows, "curve": built.curve, "trajectory": trajectory}
 
 
-def robust_references(env_id: str, robust_kwargs: dict[str, Any], seeds: Iterable[int]):
-    """The certified optimum of each robustness episode's own (perturbed) plant."""
-    import gymnasium as gym
-
-    from baselines.certified import replay
-    from baselines.shooting import MultipleShooting
-
-    env = gym.make(env_id, **robust_kwargs)
-    tr = MultipleShooting(env.unwrapped.problem)
-    out = {}
-    for s in seeds:
-        _, info = env.reset(seed=s)
-        sol = tr.solve(x0=info["initial_state"], parameters=info["parameters"])
-        if not sol.success:
-            raise RuntimeError(f"{env_id} robust seed {s}: reference solve failed: {sol.message}")
-        out[int(s)] = replay(env, sol.u, seed=s)
-    return out
-
-
 def plan(
     env_ids: Sequence[str],
-    entries: Sequence[str],
+    entries: Sequence[str] | None,
     budget: str,
     seeds: Sequence[int],
     store: ResultsStore,
     work_dir: Path,
     log: Callable[[str], None] = print,
 ) -> list[JobSpec]:
-    """Certified references (into the store) and the job list."""
-    from baselines.certified import certified_reference
+    """References (into the store) and the job list: for each env, the entries of its suite
+    (:mod:`leaderboards.suites`), or those of ``entries`` that belong to it."""
+    from leaderboards.entries import entries_for
+    from leaderboards.suites import suite_for
     from ocp_envs.registry import get_info
 
     specs = []
     for env_id in env_ids:
         info = get_info(env_id)
-        ref = certified_reference(env_id)
-        if not ref.success:
-            raise RuntimeError(f"{env_id}: no certified reference: {ref.message}")
-        robust = robust_references(env_id, info.robust_kwargs, seeds) if info.robust_kwargs else {}
+        suite = suite_for(env_id)
+        kwargs = suite.env_kwargs(env_id)
+        own = entries_for(env_id)
+        names = list(own) if entries is None else [n for n in entries if n in own]
+        skipped = [] if entries is None else [n for n in entries if n not in own]
+        if skipped:
+            log(f"{env_id}: entries {skipped} do not apply (suite {suite.name!r}); skipped")
+        if not names:
+            continue
+        nominal, summary = suite.references(env_id, kwargs, seeds)
+        robust_kwargs = {**kwargs, **info.robust_kwargs} if info.robust_kwargs else None
+        robust = suite.references(env_id, robust_kwargs, seeds)[0] if robust_kwargs else {}
+        j_nominal = {s: r.objective for s, r in nominal.items()}
+        j_robust = {s: r.objective for s, r in robust.items()}
         store.write_reference(
             env_id,
-            ref.replayed,
-            {**asdict(ref), "robust": robust, "robust_kwargs": info.robust_kwargs},
+            float(np.mean(list(j_nominal.values()))),
+            {
+                **summary,
+                "suite": suite.name,
+                "env_kwargs": kwargs,
+                "nominal": j_nominal,
+                "robust": j_robust,
+                "robust_kwargs": info.robust_kwargs,
+            },
         )
-        log(f"{env_id}: {ref}")
-        for name in entries:
-            entry = get_entry(name)
+        log(f"{env_id}: J* = {np.mean(list(j_nominal.values())):.10g} ({suite.name})")
+        controls = {
+            "nominal": {s: tuple(map(tuple, r.controls)) for s, r in nominal.items()},
+            "robust": {s: tuple(map(tuple, r.controls)) for s, r in robust.items()},
+        }
+        for name in names:
+            entry = own[name]
             for s in entry.seeds:
                 specs.append(
                     JobSpec(
@@ -185,11 +196,12 @@ def plan(
                         s,
                         budget,
                         tuple(int(x) for x in seeds),
-                        info.robust_kwargs,
-                        tuple(tuple(u) for u in ref.controls),
-                        ref.replayed,
-                        robust,
+                        robust_kwargs,
+                        controls if name == "certified-optimum" else {},
+                        j_nominal,
+                        j_robust,
                         str(work_dir),
+                        kwargs,
                     )
                 )
     return specs
@@ -220,9 +232,11 @@ def run_sweep(
         raise ValueError(f"workers = {workers} must be >= 1")
     for env_id in env_ids:
         get_info(env_id)
-    entries = list(entries or ENTRIES)
-    for name in entries:
-        get_entry(name)
+    if entries:
+        known = all_entry_names()
+        for name in entries:
+            if name not in known:
+                raise ValueError(f"unknown entry or algorithm {name!r}; known: {', '.join(known)}")
     store = ResultsStore(db)
     done = store.done_jobs()
     if done and not resume:
@@ -232,7 +246,9 @@ def run_sweep(
         )
     work = Path(work_dir).resolve()
     specs = [
-        s for s in plan(env_ids, entries, budget, seeds, store, work, log) if s.key not in done
+        s
+        for s in plan(env_ids, list(entries) if entries else None, budget, seeds, store, work, log)
+        if s.key not in done
     ]
     log(f"{len(specs)} jobs to run ({len(done)} already done) on {backend} with {workers} workers")
     failures: list[str] = []
