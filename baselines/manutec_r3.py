@@ -17,6 +17,9 @@
   loop) and :class:`TrackingController` (computed torque on the Pinocchio model around the
   optimal trajectory). :func:`make_replay_controller` and :func:`make_tracking_controller` build
   them for any of the four envs.
+- Leaderboard: :func:`episode_references` (the per-episode optimum on the Pinocchio model with
+  the episode's start, target and payload, replayed in MuJoCo; parametric NLPs built once by
+  :func:`reference_transcription`), :data:`LEADERBOARD_KWARGS`, :data:`LEADERBOARD_ENTRIES`.
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ from ocp_envs.plants.manutec_r3.pinocchio_model import (
     PinocchioDynamics,
     build_pinocchio_model,
     pinocchio_plant_model,
+    rnea_sx,
 )
 from ocp_envs.plants.manutec_r3.tasks import (
     ENERGY_TF,
@@ -594,3 +598,371 @@ def make_tracking_controller(
         name="manutec-tracking",
         **kw,
     )
+
+
+# ---- leaderboard: per-episode references and entries --------------------------------------------
+REFERENCE_MARGIN = 1.0e-5
+"""Safety margin of the leaderboard references: the terminal distance is held to
+``d <= tol - 1e-5`` rad, the joint angles and speeds ``1e-5`` (relative) inside their bounds and
+the collision spheres ``1e-5`` m larger, so that the replay in MuJoCo (RK4 of 2.5 ms, ~1e-7 away
+from the collocation states) meets every constraint within the leaderboard's violation tolerance
+(1e-9). It costs ~1e-4 relative in the objective."""
+
+MIN_TIME_FREE_INTERVALS = 100
+"""Intervals of the free-final-time NLP that locates the minimum step count of MinTime."""
+
+MIN_TIME_PROBE_WINDOW = 0.002
+"""[s] MinTime: the step count is ``K = ceil(tf_free / dt)`` from the free-time NLP (100 intervals
+of ``tf / 100`` ~ 5 ms, the env's grid all but); ``K - 1`` is tried with a fixed-K NLP when
+``(K - 1) dt`` lies within this window below ``tf_free``, and so on down while feasible. With
+the probe run for every K (window ``inf``), ``K - 1`` was infeasible on all 20 evaluation
+episodes (seeds 1000 ... 1009, nominal and robust split), 0.5 ... 4.95 ms below ``tf_free``."""
+
+MIN_TIME_PROBE_ITER = 200
+"""Ipopt iteration limit of the fixed-K feasibility NLPs of MinTime (feasible ones converge in
+25 ... 55 iterations; a K that does not converge within the limit counts as infeasible, so the
+reference can only err towards one step more, never fewer than feasible)."""
+
+
+def payload_acceleration_function(prm: ManutecR3Parameters = NOMINAL) -> ca.Function:
+    """``qdd(q, qd, u, m_L)`` [rad/s^2] of the Pinocchio model (the MuJoCo robot) with the
+    payload ``m_L`` [kg] a symbol: the rigid-body equations are linear in the inertial
+    parameters, so ``M = M_0 + m_L (M_1 - M_0)``, ``b = b_0 + m_L (b_1 - b_0)`` from the SX RNEA
+    of the models with 0 and 1 kg payload (equal to ``pin.aba`` of any payload to rounding)."""
+    q, qd, u, mL = ca.SX.sym("q", 3), ca.SX.sym("qd", 3), ca.SX.sym("u", 3), ca.SX.sym("m_L")
+    zero = ca.SX.zeros(3)
+    parts = []
+    for m in (0.0, 1.0):
+        model = build_pinocchio_model(prm.with_payload(m))
+        b = rnea_sx(model, q, qd, zero)
+        cols = [rnea_sx(model, q, zero, ca.SX(np.eye(3)[:, j]), gravity=False) for j in range(3)]
+        M = ca.horzcat(*cols)
+        parts.append((0.5 * (M + M.T), b))
+    (M0, b0), (M1, b1) = parts
+    M = M0 + mL * (M1 - M0)
+    b = b0 + mL * (b1 - b0)
+    qdd = ca.solve(M, ca.DM(prm.Fc) * u - b)
+    return ca.Function("pin_qdd_payload", [q, qd, u, mL], [qdd], ["q", "qd", "u", "m_L"], ["qdd"])
+
+
+def _shrunk(prm: ManutecR3Parameters, margin: float) -> ManutecR3Parameters:
+    """``prm`` with the angle and speed bounds ``margin`` (relative) inside."""
+    fields = {k: getattr(prm, k) for k in prm.__dataclass_fields__ if k != "units"}
+    fields["q_max"] = tuple(v * (1 - margin) for v in prm.q_max)
+    fields["qd_max"] = tuple(v * (1 - margin) for v in prm.qd_max)
+    return ManutecR3Parameters(**fields)
+
+
+def reference_plant(prm: ManutecR3Parameters = NOMINAL, margin: float = REFERENCE_MARGIN):
+    """The Pinocchio (MuJoCo) robot as a PlantModel whose parameters are the payload ``m_L``
+    [kg] and the target ``qT1..qT3`` [rad] (only the terminal constraint of
+    :func:`reference_problem` reads the target), state bounds ``margin`` inside."""
+    from ocp_envs.core.model import Parameter, PlantModel
+    from ocp_envs.plants.manutec_r3.model import state_variables
+    from ocp_envs.plants.manutec_r3.parameters import PAYLOAD_MAX, SOURCE
+
+    qdd_fun = payload_acceleration_function(prm)
+    inner = _shrunk(prm, margin)
+
+    def rhs(x, u, w, p):
+        xv = x.vector
+        qdd = qdd_fun(xv[0:3], xv[3:6], u.vector, p.m_L)
+        return {
+            "q1": x.qd1,
+            "q2": x.qd2,
+            "q3": x.qd3,
+            "qd1": qdd[0],
+            "qd2": qdd[1],
+            "qd3": qdd[2],
+        }
+
+    base = manutec_r3_model(prm)
+    params = [
+        Parameter("m_L", prm.payload, "kg", "payload (a parameter)", SOURCE, 0.0, PAYLOAD_MAX)
+    ] + [
+        Parameter(f"qT{i + 1}", TARGET[i], "rad", f"target angle {i + 1}", "task", -a, a)
+        for i, a in enumerate(prm.q_max)
+    ]
+    return PlantModel(
+        name="manutec_r3_pinocchio_reference",
+        description="Manutec r3, Pinocchio model, payload and target as parameters",
+        states=state_variables(inner),
+        controls=base.controls,
+        parameters=tuple(params),
+        rhs=rhs,
+    )
+
+
+def _parametric_target(tol: float):
+    """Terminal ``(d^2 - tol^2) / (2 tol) <= 0`` with the target from the parameters."""
+    from ocp_envs.core.task import Constraint
+    from ocp_envs.plants.manutec_r3.tasks import SPEED_WEIGHT
+
+    def expr(x, p):
+        xv, pv = x.vector, p.vector
+        d2 = ca.sumsqr(xv[0:3] - pv[1:4]) + SPEED_WEIGHT**2 * ca.sumsqr(xv[3:6])
+        return (d2 - tol**2) / (2 * tol)
+
+    return Constraint("target_distance", expr, "rad", f"d <= {tol:g} rad from rest at qT")
+
+
+def _obstacle_constraints(prm: ManutecR3Parameters, box: Box, margin: float):
+    from ocp_envs.core.task import Constraint
+    from ocp_envs.plants.manutec_r3.model import forward_kinematics
+    from ocp_envs.plants.manutec_r3.tasks import (
+        COLLISION_POINTS,
+        COLLISION_RADIUS,
+        box_signed_distance,
+    )
+
+    out = []
+    for s in COLLISION_POINTS:
+
+        def expr(x, u, w, p, r, s=s):
+            arm3 = forward_kinematics(x.vector[0:3], prm)["arm3"]
+            return COLLISION_RADIUS + margin - box_signed_distance(arm3(s), box)
+
+        out.append(Constraint(f"obstacle_{round(100 * s)}", expr, "m"))
+    return tuple(out)
+
+
+_REFERENCE_NLPS: dict[tuple, DirectCollocation] = {}
+
+
+def reference_transcription(
+    kind: str,
+    n_intervals: int,
+    horizon: float,
+    tol: float,
+    box: Box | None = None,
+    margin: float = REFERENCE_MARGIN,
+    max_iter: int = 3000,
+) -> DirectCollocation:
+    """The (cached) parametric NLP of an episode family: Radau d = 3 on the Pinocchio model,
+    one piecewise-constant voltage per interval, payload and target as NLP parameters, initial
+    state by the solve, terminal ``d <= tol - margin``. ``kind``: ``"min_energy"`` (fixed
+    ``horizon``), ``"obstacle"`` (with ``box``) or ``"min_time"`` (free final time; ``horizon``
+    the guess). Built once per key and process; :func:`episode_references` re-solves it."""
+    import dataclasses
+
+    from ocp_envs.core.task import state_bound_constraints
+
+    if kind not in ("min_energy", "obstacle", "min_time"):
+        raise ValueError(
+            f"kind = {kind!r} is not supported; allowed: min_energy, obstacle, min_time"
+        )
+    if kind == "obstacle" and box is None:
+        raise ValueError("kind = 'obstacle' needs a box")
+    n = check_int("n_intervals", n_intervals, 2, 100_000)
+    tol_eff = check_number("tol", tol, 0.0, 1.0, low_open=True) - margin
+    if tol_eff <= 0:
+        raise ValueError(f"tol = {tol!r} must exceed the reference margin {margin:g} rad")
+    key = (kind, n, round(float(horizon), 12), tol_eff, box, margin, max_iter)
+    tr = _REFERENCE_NLPS.get(key)
+    if tr is not None:
+        return tr
+    m = reference_plant(NOMINAL, margin)
+    if kind == "min_time":
+        task = min_time_task(m, n_steps=n)
+        task = dataclasses.replace(task, horizon=float(horizon))
+    else:
+        task = min_energy_task(m, horizon=float(horizon), n_steps=n, name=kind)
+        if kind == "obstacle":
+            path = state_bound_constraints(m) + _obstacle_constraints(NOMINAL, box, margin)
+            task = dataclasses.replace(task, path_constraints=path)
+    task = dataclasses.replace(task, terminal_constraints=(_parametric_target(tol_eff),))
+    problem = Problem(m, task, m.default_parameters())
+    tr = transcription(problem, None, solver_options={"ipopt.max_iter": max_iter})
+    _REFERENCE_NLPS[key] = tr
+    return tr
+
+
+def _solve_episode(
+    tr: DirectCollocation, q0: np.ndarray, qT: np.ndarray, payload: float, guess: Any = None
+) -> OCPSolution:
+    x0 = np.concatenate([q0, np.zeros(3)])
+    p = np.concatenate([[payload], qT])
+    if guess is None and not tr.free_time:
+        guess = linear_guess(tr, q0, qT, tr.horizon)
+    return tr.solve(x0=x0, parameters=p, guess=guess)
+
+
+def _replay_episode(env: Any, controls: np.ndarray, seed: int) -> dict[str, Any]:
+    """Replay ``controls`` from ``reset(seed)``; the end's objective, success, distance, the
+    largest violation of the episode and the number of steps."""
+    env.reset(seed=seed)
+    worst, info, k = 0.0, {}, 0
+    for u in controls:
+        _, _, terminated, truncated, info = env.step(np.asarray(u, dtype=float))
+        k += 1
+        worst = max(worst, float(info["violation"]))
+        if terminated or truncated:
+            break
+    return {
+        "objective": float(info["objective"]),
+        "success": bool(info.get("success", False)),
+        "distance": float(info["distance"]),
+        "violation": worst,
+        "steps": k,
+    }
+
+
+def _min_time_controls(
+    u: Any, q0: np.ndarray, qT: np.ndarray, payload: float
+) -> tuple[np.ndarray, OCPSolution, str]:
+    """The minimum number K of 5 ms steps that reaches ``d <= tol - margin`` (a free-time NLP
+    locates it, fixed-K minimum-energy NLPs decide it) and the minimum-energy voltages in K."""
+    dt, tol = u.dt, u.tol
+    free = reference_transcription("min_time", MIN_TIME_FREE_INTERVALS, 0.5, tol)
+    fs = _solve_episode(free, q0, qT, payload)
+    if not fs.success:
+        raise RuntimeError(f"the free-time NLP did not converge: {fs.message}")
+    k0 = int(np.ceil(fs.tf / dt - 1e-9))
+
+    def fixed(K: int) -> OCPSolution:
+        tr = reference_transcription("min_energy", K, K * dt, tol, max_iter=MIN_TIME_PROBE_ITER)
+        return _solve_episode(tr, q0, qT, payload)
+
+    notes = [f"free-time tf = {fs.tf:.6f} s"]
+    best = fixed(k0)
+    K = k0
+    if best.success:
+        # is one step fewer still feasible? (probed where the free-time optimum leaves doubt)
+        while K - 1 >= 2 and (K - 1) * dt >= fs.tf - MIN_TIME_PROBE_WINDOW:
+            s = fixed(K - 1)
+            if not s.success:
+                notes.append(f"K = {K - 1} infeasible ({s.status})")
+                break
+            best, K = s, K - 1
+    else:
+        for K in range(k0 + 1, min(k0 + 6, u.n_steps) + 1):
+            best = fixed(K)
+            if best.success:
+                break
+    if not best.success:
+        raise RuntimeError(f"no feasible step count near {k0}: {best.message}")
+    if len(notes) == 1:
+        notes.append(f"K - 1 = {K - 1} not probed ({fs.tf - (K - 1) * dt:.2e} s below tf)")
+    notes.append(f"K = {K} steps")
+    return np.asarray(best.u, dtype=float), best, "; ".join(notes)
+
+
+def episode_references(
+    env_id: str, env_kwargs: dict[str, Any] | None, seeds: Sequence[int]
+) -> dict[int, Any]:
+    """The best open-loop controls of each episode ``reset(seed)`` of ``gym.make(env_id,
+    **env_kwargs)`` with everything about it known (start, target, payload draw), as
+    :class:`baselines.certified.EpisodeOptimum` by seed.
+
+    The optimum is computed on the Pinocchio model (the MuJoCo robot to 1e-13) with the payload
+    of the episode, one piecewise-constant voltage per 5 ms env step (Radau collocation d = 3,
+    Ipopt tol 1e-9), the env's own terminal set ``d <= tol`` (less :data:`REFERENCE_MARGIN`) and
+    its bounds; ``objective`` is ``info["objective"]`` of the replay in the env (energy [V^2 s];
+    MinTime: the elapsed time [s], i.e. steps x 5 ms). MinTime: the fewest steps K that reach the
+    target set, with the minimum-energy voltages in K steps. Each NLP is built once per
+    configuration (payload and target are NLP parameters) and cached in the process; episodes
+    that coincide (same start, target, payload) are solved once. ``success`` is the solver's
+    convergence and the replay's success without violation (> 1e-9).
+    """
+    import gymnasium as gym
+
+    from baselines.certified import EpisodeOptimum
+
+    if not isinstance(env_id, str):
+        raise ValueError(f"env_id = {env_id!r} must be a Manutec r3 env id")
+    if env_kwargs is not None and not isinstance(env_kwargs, dict):
+        raise ValueError(f"env_kwargs = {env_kwargs!r} must be a dict or None")
+    try:
+        seeds = [int(s) for s in seeds]
+    except (TypeError, ValueError):
+        raise ValueError(f"seeds = {seeds!r} must be integers") from None
+    if not seeds or any(s < 0 for s in seeds):
+        raise ValueError(f"seeds = {seeds!r} must be a non-empty list of integers >= 0")
+    env = gym.make(env_id, **(env_kwargs or {}))
+    try:
+        kind, u = _env_task(env)
+        solved: dict[tuple, tuple[np.ndarray, OCPSolution, str]] = {}
+        last: OCPSolution | None = None
+        out = {}
+        for seed in seeds:
+            _, info = env.reset(seed=seed)
+            q0 = np.asarray(info["q0"], dtype=float)
+            qT = np.asarray(info["q_target"], dtype=float)
+            payload = float(info["payload"])
+            key = (*q0.tolist(), *qT.tolist(), payload)
+            if key not in solved:
+                t0 = time.perf_counter()
+                if kind == "min_time":
+                    controls, sol, note = _min_time_controls(u, q0, qT, payload)
+                else:
+                    nlp_kind = "obstacle" if kind == "obstacle" else "min_energy"
+                    tr = reference_transcription(nlp_kind, u.n_steps, u.horizon, u.tol, u.box)
+                    # warm start from the previous episode when only the payload differs
+                    guess = last if (last is not None and kind != "reach") else None
+                    sol = _solve_episode(tr, q0, qT, payload, guess)
+                    if not sol.success and guess is not None:
+                        sol = _solve_episode(tr, q0, qT, payload)
+                    if sol.success:
+                        last = sol
+                    controls, note = np.asarray(sol.u, dtype=float), ""
+                note = f"{note}; " if note else ""
+                note += f"solve {time.perf_counter() - t0:.2f} s, {sol.iterations} it"
+                solved[key] = (controls, sol, note)
+            controls, sol, note = solved[key]
+            # Ipopt may overstep a bound by its relaxation (1e-8 relative): the env would clip
+            controls = np.clip(controls, -u.nominal.u_max, u.nominal.u_max)
+            rep = _replay_episode(env, controls, seed)
+            ok = bool(sol.success and rep["success"] and rep["violation"] <= 1e-9)
+            msg = (
+                f"{sol.status}; payload {payload:.4g} kg; {note}; replay: {rep['steps']} steps, "
+                f"d = {rep['distance']:.3e} rad, max violation {rep['violation']:.1e}"
+            )
+            if not rep["success"]:
+                msg += "; the open-loop replay misses the target set"
+            out[seed] = EpisodeOptimum(
+                seed=seed,
+                objective=rep["objective"],
+                controls=controls.copy(),
+                solver_objective=float(sol.objective) if kind != "min_time" else float(sol.tf),
+                success=ok,
+                message=msg,
+            )
+        return out
+    finally:
+        env.close()
+
+
+LEADERBOARD_KWARGS: dict[str, dict[str, Any]] = {
+    "ocp_envs/ManutecR3MinEnergy-v0": {},
+    "ocp_envs/ManutecR3MinTime-v0": {},
+    "ocp_envs/ManutecR3Reach-v0": {},
+    "ocp_envs/ManutecR3Obstacle-v0": {},
+}
+"""The env arguments under which each Manutec r3 env is scored: the defaults, i.e. the MODELS.md
+benchmark (payload 0 kg, success tolerance 0.01 rad, 5 ms control interval). Nothing needs
+changing: the envs are fast enough (MuJoCo, 106 ... 300 steps an episode), every episode is
+feasible and the default tolerance is the one the published numbers and the tests use. The
+robust split is the registry's ``robust_kwargs`` merged on top (a random payload
+``U(0, payload_max)`` per episode, unknown to the controllers, known to the references)."""
+
+
+def _replay_closed_form(env: Any) -> ReplayController:
+    """The open-loop optimum of the closed-form model (exact rest at the target, nominal
+    payload) replayed in MuJoCo: the cost of the rotor-3 coupling mismatch, and of the payload
+    draw in the robust split."""
+    return make_replay_controller(env, dynamics="closed")
+
+
+def _tracking(env: Any) -> TrackingController:
+    """Computed-torque tracking (Pinocchio M(q), nominal payload) of the closed-form optimum
+    planned 2 % inside the speed bounds (Reach: planned at each episode's first step)."""
+    return make_tracking_controller(env)
+
+
+LEADERBOARD_ENTRIES: dict[str, tuple[str, Any]] = {
+    "tracking": ("controller", _tracking),
+    "replay-closed-form": ("reference", _replay_closed_form),
+}
+"""Robot-specific leaderboard entries: name -> (kind, builder(env) -> policy). The certified
+per-episode optimum is not here (the leaderboard replays :func:`episode_references` itself),
+nor the generic RL / random / constant entries."""

@@ -426,3 +426,70 @@ def test_bad_inputs_elsewhere_raise_value_error():
         mr.make_problem("min_energy", q0=(0.0, 2.5, 0.0))
     with pytest.raises(ValueError, match=r"speed_margin = 0\.5"):
         mr.make_problem("min_energy", speed_margin=0.5)
+
+
+# ---- leaderboard: per-episode references and entries ---------------------------------------------
+REFERENCE_VS_ENTRY_TOL = 1e-6
+"""An entry may match the per-episode reference up to this [V^2 s] (solver tolerance 1e-9)."""
+
+
+def test_payload_acceleration_function_equals_pinocchio_aba_for_any_payload():
+    f = mr.payload_acceleration_function()
+    rng = np.random.default_rng(3)
+    for m in (0.0, 2.3, 15.0):
+        model = build_pinocchio_model(NOMINAL.with_payload(m))
+        data = model.createData()
+        q, v, u = rng.uniform(-1, 1, 3), rng.uniform(-1, 1, 3), rng.uniform(-7, 7, 3)
+        a = pin.aba(model, data, q, v, np.asarray(NOMINAL.Fc) * u)
+        np.testing.assert_allclose(np.array(f(q, v, u, m)).ravel(), a, atol=1e-10)
+
+
+def test_episode_references_are_the_replayed_optimum_and_beat_the_entries():
+    eid = IDS[0]  # MinEnergy, robust split: the payload of each episode is drawn by its seed
+    kw = {**mr.LEADERBOARD_KWARGS[eid], "random_payload": True, "payload_max": 3.0}
+    refs = mr.episode_references(eid, kw, [1000, 1001])
+    assert set(refs) == {1000, 1001}
+    env = gym.make(eid, **kw)
+    payloads = []
+    for seed, ref in refs.items():
+        assert ref.seed == seed and ref.success, ref.message
+        assert ref.controls.shape == (106, 3)
+        assert np.all(np.abs(ref.controls) <= NOMINAL.u_max)
+        _, info0 = env.reset(seed=seed)
+        payloads.append(info0["payload"])
+        info = None
+        for u in ref.controls:
+            _, _, term, _, info = env.step(u)
+        assert term and info["success"]
+        assert ref.objective == pytest.approx(info["objective"], abs=1e-12)
+        assert ref.objective == pytest.approx(ref.solver_objective, rel=1e-6)
+    assert payloads[0] != payloads[1]
+    assert refs[1000].objective != pytest.approx(refs[1001].objective, rel=1e-3)
+    # no leaderboard entry of the robot does better on the same episode
+    assert set(mr.LEADERBOARD_ENTRIES) == {"tracking", "replay-closed-form"}
+    for name, (kind, build) in mr.LEADERBOARD_ENTRIES.items():
+        assert kind in ("controller", "reference")
+        policy = build(env)
+        assert isinstance(policy.name, str)
+        info, _, _, _, _ = run_episode(env, policy, seed=1000)
+        if name == "tracking":
+            assert info["success"]
+        if info["success"]:
+            assert refs[1000].objective <= info["objective"] + REFERENCE_VS_ENTRY_TOL, name
+    with pytest.raises(ValueError, match="seeds"):
+        mr.episode_references(eid, kw, [])
+    with pytest.raises(ValueError, match="not a Manutec r3 env"):
+        mr.episode_references("ocp_envs/BatchReactor-v0", {}, [1000])
+
+
+def test_reach_episode_references_differ_per_seed():
+    eid = IDS[2]
+    refs = mr.episode_references(eid, mr.LEADERBOARD_KWARGS[eid], [1000, 1001])
+    env = gym.make(eid)
+    for seed, ref in refs.items():
+        assert ref.success, ref.message
+        assert ref.controls.shape == (300, 3)
+        _, info = env.reset(seed=seed)
+        assert f"{info['payload']:.4g} kg" in ref.message
+    assert not np.allclose(refs[1000].controls, refs[1001].controls)
+    assert abs(refs[1000].objective - refs[1001].objective) > 1e-3
