@@ -15,7 +15,13 @@ interface of the leaderboard (``name``, ``reset(seed)``, ``predict(obs) -> (acti
   identification of ``G(s) = k / (tau s + 1)`` from reference to measured position with the
   augmented state ``(y, k, tau)`` (forward-Euler discretisation, seed eqs. (21)-(25));
 - :func:`certified_optimum`: the offline optimum of a whole episode with the reference known
-  (multiple shooting on the env's own exact map), replayed in the env.
+  (multiple shooting on the env's own exact map), replayed in the env;
+- :func:`episode_references` (with :class:`EpisodeNLP`): the same optimum per leaderboard
+  episode (seed: reference record, perturbed parameters), one NLP per env structure built from
+  ``Function.map`` of the env's one-step map and re-solved per seed.
+
+Leaderboard interface: :data:`LEADERBOARD_KWARGS`, :data:`LEADERBOARD_ENTRIES`,
+:func:`episode_references`.
 
 Builders for the leaderboard: :func:`build_p_loop`, :func:`build_p_loop_ekf_id`,
 :func:`build_ff_fb`, :func:`build_nmpc`, :func:`build_certified` (each ``(env) -> policy``).
@@ -25,7 +31,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -33,11 +39,13 @@ import casadi as ca
 import gymnasium as gym
 import numpy as np
 
+from baselines.certified import EpisodeOptimum, replay
 from baselines.ekf import ExtendedKalmanFilter
 from ocp_envs.core.model import Parameter, PlantModel, Variable
 from ocp_envs.core.simulator import RK4Simulator, Simulator
 from ocp_envs.core.task import Problem
 from ocp_envs.core.validation import check_int, check_number
+from ocp_envs.plants.hydraulic_rig.env import HydraulicRigEnv
 from ocp_envs.plants.hydraulic_rig.model import U_MAX, V_EPS, hydraulic_rig_model
 from ocp_envs.plants.hydraulic_rig.tasks import DT, RHO_U
 
@@ -46,6 +54,9 @@ OBS_Y, OBS_P, OBS_V, OBS_T, OBS_REF = 0, 1, 2, 3, 4
 NOMINAL_SENSOR_STD = np.array([2e-5, 0.05, 2e-3])  # y [m], P [MPa], v [1]
 
 __all__ = [
+    "LEADERBOARD_ENTRIES",
+    "LEADERBOARD_KWARGS",
+    "EpisodeNLP",
     "FeedforwardFeedback",
     "FirstOrderIdentifier",
     "IdentifyingPolicy",
@@ -57,6 +68,8 @@ __all__ = [
     "build_p_loop",
     "build_p_loop_ekf_id",
     "certified_optimum",
+    "episode_nlp",
+    "episode_references",
     "rig_parameters",
 ]
 
@@ -689,3 +702,359 @@ def build_certified(env: gym.Env, seed: int = 0) -> _Replay:
     episode it was computed for, and on short episodes: see :func:`certified_optimum`)."""
     opt = certified_optimum(env, seed=seed)
     return _Replay(opt.controls, "certified-optimum")
+
+
+# ---------------------------------------------------------------------------------------------
+# per-episode references for the leaderboard: one NLP per env configuration, re-solved per seed
+# ---------------------------------------------------------------------------------------------
+class EpisodeNLP:
+    """Multiple shooting over a whole rig episode on the env's own compiled one-step map,
+    built once and re-solved for any episode of the same structure.
+
+    The one-step function is the env's own step (``env.unwrapped._step_fn``: the projected RK4
+    substeps with the stick-slip friction, and the RK4 quadrature of the stage cost), called
+    symbolically as ``F(x, u, p, r_k, r_k+1) -> (x_k+1, dJ_k)``. The horizon is
+    ``F.map(n_steps)`` on the stacked shooting states, so that the NLP graph (and its
+    derivatives, which CasADi forms as maps of the one-step derivatives) has the size of one
+    step, not of the episode: building takes about a second for 2000 steps. The episode's
+    initial state, true parameters and reference grid are NLP *parameters*
+    ``(x0, p, r_0 .. r_N)``: every seed re-solves the same IPOPT instance.
+
+    Decision variables per step ``(u_k, x_k+1)``; bounds ``|u| <= 10 V`` and the stroke
+    ``|y| <= 0.2 m`` (the env's path constraint at the states a step reaches); equality
+    constraints ``x_k+1 = F(x_k, u_k, ...)``; objective ``sum_k dJ_k`` = the env's
+    ``info["objective"]`` (no Mayer term, ``phi = 0``).
+
+    With ``jit`` not False and a C compiler on PATH, the NLP's functions (objective,
+    constraints, their gradient, Jacobian and the Lagrangian's Hessian) are generated as C,
+    compiled with ``gcc -O1`` once and cached under ``$OCP_ENVS_CACHE`` (default
+    ``~/.cache/ocp-envs``) keyed by their serialisation: about 5x faster per IPOPT iteration
+    than CasADi's virtual machine (20-30 s of compilation per structure the first time).
+    ``jit=True`` raises without a compiler; ``jit=None`` falls back to the virtual machine.
+
+    ``EpisodeNLP.builds`` counts constructions (for the tests and the benchmark).
+    """
+
+    builds = 0
+
+    def __init__(
+        self, env: gym.Env, jit: bool | None = None, tol: float = 1e-8, max_iter: int = 60
+    ):
+        rig = env.unwrapped
+        if not isinstance(rig, HydraulicRigEnv):
+            raise ValueError(f"EpisodeNLP needs a hydraulic rig env, got {type(rig).__name__}")
+        self.tol = check_number("tol", tol, 0.0, 1.0, low_open=True)
+        self.max_iter = check_int("max_iter", max_iter, 1, 100_000)
+        pr = rig.problem
+        m = pr.model
+        N = self.n_steps = pr.task.n_steps
+        nx, npar = m.nx, m.np
+        self.nx, self.np = nx, npar
+        t0 = time.perf_counter()
+        step = rig._step_fn.function
+        xs, us, ps = ca.SX.sym("x", nx), ca.SX.sym("u", m.nu), ca.SX.sym("p", npar)
+        r0, r1 = ca.SX.sym("r0", pr.nr), ca.SX.sym("r1", pr.nr)
+        e = ca.SX(0, 1)
+        out = step(xs, us, e, e, ps, r0, r1, 0.0, ca.SX.zeros(m.ny))
+        F = ca.Function("rig_one_step", [xs, us, ps, r0, r1], [out[0], out[1]])
+        w = ca.MX.sym("w", (nx + 1) * N)
+        W = ca.reshape(w, nx + 1, N)  # column k: (u_k, x_k+1)
+        x0 = ca.MX.sym("x0", nx)
+        p = ca.MX.sym("p", npar)
+        R = ca.MX.sym("R", N + 1)
+        X = W[1:, :]
+        Xn, dJ = F.map(N)(ca.horzcat(x0, X[:, :-1]), W[0, :], ca.repmat(p, 1, N), R[:-1].T, R[1:].T)
+        nlp = {"x": w, "p": ca.vertcat(x0, p, R), "f": ca.sum2(dJ), "g": ca.vec(Xn - X)}
+        opts = {
+            "print_time": False,
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "ipopt.tol": self.tol,
+            # the exact map is non-smooth (stick-slip window, dead zone, pressure projection):
+            # IPOPT can converge the objective to 1e-10 and cycle at a dual infeasibility of
+            # ~1e-5 across a kink; it then stops at the acceptable level (status reported)
+            "ipopt.acceptable_tol": 1e-4,
+            "ipopt.acceptable_dual_inf_tol": 1e-4,
+            "ipopt.acceptable_iter": 5,
+            "ipopt.acceptable_obj_change_tol": 1e-9,
+            "ipopt.max_iter": self.max_iter,
+            "ipopt.mu_strategy": "adaptive",
+        }
+        solver = ca.nlpsol("rig_episode", "ipopt", nlp, opts)
+        self.jit = False
+        if jit is not False:
+            solver, self.jit = _compiled_nlp(solver, opts, jit)
+        self.solver = solver
+        lo = np.full((nx + 1, N), -np.inf)
+        hi = np.full((nx + 1, N), np.inf)
+        lo[0], hi[0] = -U_MAX, U_MAX
+        iy = m.state_names.index("y")
+        (y_lo, y_hi) = m.state_bounds[0][iy], m.state_bounds[1][iy]
+        lo[1 + iy], hi[1 + iy] = y_lo, y_hi
+        self._lbx, self._ubx = lo.T.ravel(), hi.T.ravel()
+        self.build_seconds = time.perf_counter() - t0
+        EpisodeNLP.builds += 1
+
+    def solve(
+        self,
+        x0: np.ndarray,
+        parameters: np.ndarray,
+        reference: np.ndarray,
+        u: np.ndarray,
+        x: np.ndarray,
+    ) -> dict[str, Any]:
+        """Solve for initial state ``x0``, parameter vector ``parameters`` (model order),
+        reference grid ``reference`` (``n_steps + 1`` values), from the guess controls ``u``
+        (``n_steps``) and states ``x`` (``n_steps + 1`` rows, ``x[0] = x0``)."""
+        N, nx = self.n_steps, self.nx
+        reference = np.asarray(reference, dtype=float).ravel()
+        u = np.asarray(u, dtype=float).reshape(-1)
+        x = np.asarray(x, dtype=float)
+        if reference.size != N + 1 or u.size != N or x.shape != (N + 1, nx):
+            raise ValueError(
+                f"EpisodeNLP.solve needs a reference of {N + 1} values, {N} controls and "
+                f"{N + 1} x {nx} states; got {reference.size}, {u.size}, {x.shape}"
+            )
+        w0 = np.vstack([np.clip(u, -U_MAX, U_MAX)[None, :], x[1:].T]).T.ravel()
+        pv = np.concatenate([np.asarray(x0, dtype=float), np.asarray(parameters, float), reference])
+        t0 = time.perf_counter()
+        sol = self.solver(x0=w0, p=pv, lbx=self._lbx, ubx=self._ubx, lbg=0.0, ubg=0.0)
+        stats = self.solver.stats()
+        W = np.array(sol["x"]).reshape(N, nx + 1)
+        return {
+            "u": np.clip(W[:, :1], -U_MAX, U_MAX),
+            "objective": float(sol["f"]),
+            "success": bool(stats.get("success", False)),
+            "status": str(stats.get("return_status", "")),
+            "iterations": int(stats.get("iter_count", -1)),
+            "seconds": time.perf_counter() - t0,
+        }
+
+
+def _compiled_nlp(solver: ca.Function, opts: dict, jit: bool | None) -> tuple[ca.Function, bool]:
+    """``solver``'s NLP functions as a cached shared library (see :class:`EpisodeNLP`)."""
+    import hashlib
+    import os
+    import shutil
+    import subprocess
+    import tempfile
+    from pathlib import Path
+
+    cc = shutil.which("gcc") or shutil.which("cc")
+    if cc is None:
+        if jit:
+            raise ValueError("jit=True needs a C compiler (gcc or cc on PATH)")
+        return solver, False
+    cache = Path(os.environ.get("OCP_ENVS_CACHE", Path.home() / ".cache" / "ocp-envs"))
+    blob = solver.oracle().serialize() + ca.__version__ + "|oracle+derivatives"
+    key = hashlib.sha256(blob.encode()).hexdigest()[:16]
+    lib = cache / f"rig_episode_nlp-{key}.so"
+    try:
+        if not lib.is_file():
+            cache.mkdir(parents=True, exist_ok=True)
+            with tempfile.TemporaryDirectory() as tmp:
+                c_file = Path(tmp) / "rig_episode_nlp.c"
+                cg = ca.CodeGenerator(c_file.name)
+                cg.add(solver.oracle())  # "nlp": nlpsol loads its derivatives by name
+                for name in solver.get_function():
+                    cg.add(solver.get_function(name))
+                cg.generate(tmp + os.sep)
+                out = Path(tmp) / "lib.so"
+                subprocess.run(
+                    [cc, "-O1", "-shared", "-fPIC", str(c_file), "-o", str(out)],
+                    check=True,
+                    capture_output=True,
+                )
+                part = lib.with_suffix(f".{os.getpid()}.tmp")
+                shutil.copy(out, part)
+                os.replace(part, lib)  # atomic: concurrent builders never see half a library
+        return ca.nlpsol("rig_episode", "ipopt", str(lib), opts), True
+    except (OSError, RuntimeError, subprocess.CalledProcessError):
+        if jit:
+            raise
+        return solver, False
+
+
+_NLPS: dict[tuple, EpisodeNLP] = {}
+
+
+def episode_nlp(env: gym.Env, jit: bool | None = None) -> EpisodeNLP:
+    """The :class:`EpisodeNLP` of ``env``'s structure, built on first use and kept for the
+    process: the key is the env's one-step function (its serialisation: model, specimen,
+    substeps) and the episode length, so the nominal and the robust split of one env (noise and
+    perturbation change only NLP parameters) share one build."""
+    rig = env.unwrapped
+    if not isinstance(rig, HydraulicRigEnv):
+        raise ValueError(f"episode_nlp needs a hydraulic rig env, got {type(rig).__name__}")
+    import hashlib
+
+    blob = rig._step_fn.function.serialize()
+    key = (hashlib.sha256(blob.encode()).hexdigest(), rig.problem.task.n_steps, jit)
+    if key not in _NLPS:
+        _NLPS[key] = EpisodeNLP(env, jit=jit)
+    return _NLPS[key]
+
+
+def episode_references(
+    env_id: str,
+    env_kwargs: Mapping[str, Any],
+    seeds: Sequence[int],
+    jit: bool | None = None,
+    restarts: int = 0,
+) -> dict[int, EpisodeOptimum]:
+    """The optimum of each episode ``gym.make(env_id, **env_kwargs).reset(seed=s)``, with
+    everything about it known: its reference record and its (perturbed) true parameters
+    (``info["parameters"]`` of ``reset``), from the initial state of the episode.
+
+    One :class:`EpisodeNLP` per env structure (:func:`episode_nlp`, built once per process),
+    re-solved per seed with the episode's ``(x0, parameters, reference grid)`` as NLP
+    parameters, warm-started from a rollout of :class:`FeedforwardFeedback` on the episode's
+    true parameters (its open-loop replay gives the shooting states). Seeds whose episodes are
+    identical (e.g. every seed of the nominal sine) are solved once.
+
+    Measurement noise (``measurement_noise > 0``) does not enter the true objective: the
+    optimum is an open-loop control sequence, the noise only perturbs the observations (its
+    own random stream), not the plant; the replay in the noisy env gives the same objective.
+
+    ``objective`` is ``info["objective"]`` after replaying the controls in
+    ``gym.make(env_id, **env_kwargs)`` from ``reset(seed)``; ``success`` requires IPOPT's
+    convergence (``Solve_Succeeded`` or ``Solved_To_Acceptable_Level``, the status is in
+    ``message``) and the replay to agree with the solver's objective to ``1e-6`` relative.
+
+    The exact map is non-smooth; on a few episodes IPOPT cycles across a kink of the
+    stick-slip law with a primal infeasibility of ~1e-5 (e.g. the robust 1 s sine, seed 1008).
+    Then (``restarts`` times) it is restarted from the replayed, feasible trajectory of its
+    last controls, and the controls with the lowest *replayed* objective are kept; if no
+    attempt converged, ``success`` is False and ``message`` says so (``objective`` is still the
+    honest replayed value of those controls, an upper bound of the episode's optimum).
+    """
+    if not isinstance(env_id, str):
+        raise ValueError(f"env_id = {env_id!r} must be a string")
+    if not isinstance(env_kwargs, Mapping):
+        raise ValueError(f"env_kwargs = {env_kwargs!r} must be a mapping of env arguments")
+    if isinstance(seeds, str | bytes) or not isinstance(seeds, Sequence) or len(seeds) == 0:
+        raise ValueError(f"seeds = {seeds!r} must be a non-empty sequence of integers")
+    seeds = [check_int("seed", s, 0, 2**63 - 1) for s in seeds]
+    restarts = check_int("restarts", restarts, 0, 10)
+    from ocp_envs.registry import get_info
+
+    get_info(env_id)  # clear error for an unknown id
+    env = gym.make(env_id, **dict(env_kwargs))
+    try:
+        rig = env.unwrapped
+        if not isinstance(rig, HydraulicRigEnv):
+            raise ValueError(
+                f"episode_references handles the hydraulic rig envs, not {env_id!r} "
+                f"(allowed: {', '.join(LEADERBOARD_KWARGS)})"
+            )
+        nlp = episode_nlp(env, jit=jit)
+        N = rig.problem.task.n_steps
+        out: dict[int, EpisodeOptimum] = {}
+        solved: dict[bytes, dict[str, Any]] = {}
+        for seed in seeds:
+            _, info = env.reset(seed=seed)
+            x0 = rig.state
+            pvec = rig.parameters.as_array().copy()
+            ref = rig.reference_grid[: N + 1]
+            key = x0.tobytes() + pvec.tobytes() + ref.tobytes()
+            if key not in solved:
+                ff = FeedforwardFeedback(rig_parameters_of(info["parameters"]))
+                ug = _rollout(env, ff, seed)[0]
+                solved[key] = _solve_episode(env, nlp, seed, x0, pvec, ref, ug, restarts)
+            sol = solved[key]
+            J = sol["replayed"]
+            agree = abs(J - sol["objective"]) <= 1e-6 * max(abs(J), 1e-12)
+            ok = sol["success"] and agree
+            msg = sol["message"]
+            if not agree:
+                msg += f"; replay differs from the solver's objective by {J - sol['objective']:g}"
+            out[seed] = EpisodeOptimum(
+                seed=seed,
+                objective=J,
+                controls=sol["u"].copy(),
+                solver_objective=sol["objective"],
+                success=ok,
+                message=msg,
+            )
+        return out
+    finally:
+        env.close()
+
+
+def _solve_episode(env, nlp, seed, x0, pvec, ref, u_guess, restarts) -> dict[str, Any]:
+    """Solve one episode from ``u_guess``; restart from the replayed trajectory of the last
+    controls while not converged; keep the lowest replayed objective (see above)."""
+    best: dict[str, Any] | None = None
+    notes = []
+    u = u_guess
+    seconds = 0.0
+    for _attempt in range(restarts + 1):
+        sol = nlp.solve(x0, pvec, ref, u, _states_of(env, u, seed))
+        sol["replayed"] = replay(env, sol["u"], seed)
+        seconds += sol["seconds"]
+        notes.append(f"{sol['status']} {sol['iterations']} it")
+        if (
+            best is None
+            or sol["replayed"] < best["replayed"]
+            or (sol["success"] and not best["success"])
+        ):
+            best = sol
+        if sol["success"]:
+            break
+        u = sol["u"]
+    best["message"] = f"{'; restart: '.join(notes)}; {seconds:.2f} s"
+    if not best["success"]:
+        best["message"] = "NOT converged (non-smooth map): " + best["message"]
+    return best
+
+
+def rig_parameters_of(parameters: Mapping[str, float]) -> dict[str, float]:
+    """The rig's parameters (by name, specimen ones dropped) out of ``info["parameters"]``."""
+    return {n: float(parameters[n]) for n in hydraulic_rig_model().parameter_names}
+
+
+LEADERBOARD_KWARGS: dict[str, dict[str, Any]] = {
+    "ocp_envs/HydraulicRigSine-v0": {"duration": 1.0},
+    "ocp_envs/HydraulicRigSeismic-v0": {"duration": 2.0},
+}
+"""The env arguments under which each rig env is scored on the leaderboard (the robust split
+merges the registry's ``robust_kwargs`` ``{"parameter_perturbation": 0.1,
+"measurement_noise": 1.0}`` on top).
+
+- Sine, ``duration = 1.0`` s (1000 steps): one full period of the seed's 50 mm / 1 Hz test
+  signal, with the breakaway from rest (the stick-slip transient, where the controllers
+  differ most) and both reversals of the motion; the default 5 s repeats the same period four
+  more times. Nominal: all seeds are the same episode, one solve; robust: one per seed.
+- Seismic, ``duration = 2.0`` s (2000 steps, the env's minimum): a complete record (rise,
+  strong motion at 0.5 s, taper, back to rest; scaled to the same displacement, speed and
+  acceleration limits as longer records) drawn from each seed (``record=None``), with the
+  specimen: every seed is a new reference, so RL training sees fresh records per episode.
+
+Cost of the references, measured on a loaded 2-core machine, compiled NLP, seeds 1000-1009,
+``restarts=1`` (the default 0 is cheaper): sine build 0.5 s (+ ~19 s C compilation, once per
+machine, cached), 0.5-0.65 s per converged solve (11-14 IPOPT iterations), nominal 9 s (one
+episode), robust 13 s; seismic build 1.5 s (+ ~30 s compilation once), 2-6 s per converged
+solve, ~9 s per attempt that hits the 60-iteration cap (the non-smooth map: 5 of 10 nominal,
+4 of 10 robust seeds, ``success=False``, replay within 0.15 % of the solver's objective), 217 s
+for the 20 episodes with one restart each, about 135 s without. Without a C compiler
+(CasADi's virtual machine) every solve is about 5x slower.
+"""
+
+
+def _entry_builders() -> dict[str, tuple[str, Any]]:
+    return {
+        "p-loop": ("controller", build_p_loop),
+        "p-loop-ekf-id": ("controller", build_p_loop_ekf_id),
+        "ff-fb": ("controller", build_ff_fb),
+        "nmpc": ("controller", build_nmpc),
+    }
+
+
+LEADERBOARD_ENTRIES: dict[str, tuple[str, Any]] = _entry_builders()
+"""Entry name -> (kind, builder(env) -> policy) of the rig's own controllers on the
+leaderboard (all on the env's *nominal* parameters; the builder gets the env of the split):
+the MODELS.md proportional loop, the same loop with the seed's online EKF identification of
+``G(s)`` running on it (same actions, its estimates as a by-product), the seed's feedforward +
+feedback, and the tracking NMPC (RTI, horizon 20 = the preview, EKF with the force estimate;
+its EKF is tuned to the split's measurement noise). The certified optimum is not here: the
+leaderboard replays :func:`episode_references` itself."""

@@ -354,3 +354,91 @@ def test_controller_arguments_are_checked():
         FeedforwardFeedback({"m": -1.0})
     with pytest.raises(ValueError, match="parameter 'm'"):
         TrackingNMPC({"m": -1.0}, jit=False)
+
+
+# ---- leaderboard interface: per-episode references, kwargs, entries --------------------------
+SHORT = {"duration": 0.2}
+ROBUST = {"parameter_perturbation": 0.1, "measurement_noise": 1.0}
+
+
+@pytest.fixture(scope="module")
+def short_refs():
+    """Per-episode references of the 0.2 s sine, nominal (seeds 3, 4: one episode) and robust
+    split (seeds 3, 4, 5), on CasADi's virtual machine (no compilation in the tests)."""
+    from baselines.hydraulic_rig import episode_references
+
+    return {
+        "nominal": episode_references(SINE, SHORT, [3, 4], jit=False),
+        "robust": episode_references(SINE, {**SHORT, **ROBUST}, [3, 4, 5], jit=False),
+    }
+
+
+def test_episode_references_are_replayed_optima_below_every_entry(short_refs):
+    from baselines.certified import replay
+    from baselines.hydraulic_rig import LEADERBOARD_ENTRIES
+    from leaderboards.evaluate import run_episode
+
+    assert sorted(short_refs["nominal"]) == [3, 4] and sorted(short_refs["robust"]) == [3, 4, 5]
+    for split, kw in (("nominal", SHORT), ("robust", {**SHORT, **ROBUST})):
+        env = gym.make(SINE, **kw)
+        for seed, ref in short_refs[split].items():
+            print(f"{split} seed {seed}: J* = {ref.objective:.8g} ({ref.message})")
+            assert ref.success and ref.seed == seed
+            assert ref.controls.shape == (200, 1) and np.all(np.abs(ref.controls) <= 10.0)
+            assert ref.objective == pytest.approx(replay(env, ref.controls, seed), rel=1e-12)
+            assert ref.objective == pytest.approx(ref.solver_objective, rel=1e-6)
+            if seed == 5:
+                continue
+            for name, (kind, build) in LEADERBOARD_ENTRIES.items():
+                assert kind in {"controller", "reference", "floor"}
+                ep = run_episode(env, build(env), seed=seed)
+                print(f"  {name}: J = {ep.objective:.6g}")
+                assert ref.objective < ep.objective, name
+
+
+def test_robust_references_differ_per_seed_and_ignore_measurement_noise(short_refs):
+    from baselines.certified import replay
+
+    refs = short_refs["robust"]
+    js = [r.objective for r in refs.values()]
+    assert len({round(j, 12) for j in js}) == 3  # each perturbed plant has its own optimum
+    # the same perturbed plants without sensor noise: the open-loop objective is the same
+    quiet = gym.make(SINE, **SHORT, parameter_perturbation=0.1)
+    for seed, r in refs.items():
+        assert r.success
+        assert replay(quiet, r.controls, seed) == pytest.approx(r.objective, rel=1e-12)
+    nominal = short_refs["nominal"]
+    assert nominal[3].objective == nominal[4].objective  # the nominal sine: one episode
+    assert nominal[3].objective not in js
+
+
+def test_episode_nlp_is_built_once_per_structure():
+    from baselines.hydraulic_rig import EpisodeNLP, episode_references
+
+    kw = {"duration": 0.05}
+    b0 = EpisodeNLP.builds
+    episode_references(SINE, kw, [0], jit=False)
+    assert EpisodeNLP.builds == b0 + 1
+    episode_references(SINE, {**kw, **ROBUST}, [0, 1], jit=False)  # same structure: reused
+    episode_references(SINE, {**kw, "amplitude": 0.03}, [0], jit=False)
+    assert EpisodeNLP.builds == b0 + 1
+    episode_references(SINE, {"duration": 0.04}, [0], jit=False)  # another length: new NLP
+    assert EpisodeNLP.builds == b0 + 2
+
+
+def test_leaderboard_kwargs_and_bad_reference_inputs():
+    from baselines.hydraulic_rig import LEADERBOARD_KWARGS, episode_references
+
+    assert set(LEADERBOARD_KWARGS) == {SINE, SEISMIC}
+    for env_id, kw in LEADERBOARD_KWARGS.items():
+        env = gym.make(env_id, **kw, **ROBUST)  # valid with the robust split merged on top
+        assert env.unwrapped.problem.task.n_steps == round(kw["duration"] / 1e-3)
+    for seeds, needle in (([], "non-empty"), ("12", "non-empty"), ([-1], "seed = -1")):
+        with pytest.raises(ValueError, match=needle):
+            episode_references(SINE, SHORT, seeds, jit=False)
+    with pytest.raises(ValueError, match="hydraulic rig"):
+        episode_references("ocp_envs/BatchReactor-v0", {}, [0], jit=False)
+    with pytest.raises(ValueError, match="unknown env id"):
+        episode_references("ocp_envs/Nope-v0", {}, [0], jit=False)
+    with pytest.raises(ValueError, match="mapping"):
+        episode_references(SINE, [("duration", 0.2)], [0], jit=False)
