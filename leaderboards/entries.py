@@ -10,7 +10,7 @@ once (training seed 0).
 
 | entry | kind | what |
 |---|---|---|
-| ``certified-optimum`` | reference | each evaluation episode's optimal controls replayed open loop |
+| ``certified-optimum`` | reference | each evaluation episode's optimal controls, open loop |
 | | | (its ``J*``; on the robustness split the optimum of each perturbed episode) |
 | ``nmpc`` | controller | shrinking-horizon NMPC on the env's map, nominal model, observed state |
 | ``nmpc-ekf`` | controller | the same with an EKF that also estimates the parameters |

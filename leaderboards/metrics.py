@@ -13,6 +13,10 @@ For each (env, split, entry):
   (episodes whose largest violation exceeds :data:`VIOLATION_TOL`);
 - ``step_ms_median``, ``step_ms_p95``: controller compute time per control step;
 - ``train_env_steps``, ``train_seconds``: training cost of learned entries (mean over seeds).
+
+Ranking: entries without any violating episode first, by descending score; then the entries
+that violate a constraint (an infeasible entry may have a "better" objective, e.g. a robot that
+saves energy by never reaching its target), also by score.
 """
 
 from __future__ import annotations
@@ -120,7 +124,9 @@ def scores(episodes: Iterable[Mapping[str, Any]], jobs: Iterable[Mapping[str, An
                 train_seconds=float(np.mean(secs)) if all(s is not None for s in secs) else None,
             )
         )
-    out.sort(key=lambda s: (s.env_id, s.split != "nominal", -_finite(s.score)))
+    out.sort(
+        key=lambda s: (s.env_id, s.split != "nominal", s.share_violating > 0, -_finite(s.score))
+    )
     return out
 
 

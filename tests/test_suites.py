@@ -1,0 +1,87 @@
+"""The leaderboard's suites: which entries and references each env family gets, the per-seed
+replay of the certified entry, and the ranking of infeasible entries."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from baselines.simple import SeedReplayPolicy
+from leaderboards.entries import entries_for, get_entry
+from leaderboards.metrics import scores
+from leaderboards.suites import OCP_SUITE, suite_for
+from ocp_envs.registry import env_ids
+
+
+def test_every_registered_env_has_a_suite_with_a_reference_and_floors():
+    for env_id in env_ids():
+        names = list(entries_for(env_id))
+        assert names[0] == "certified-optimum", env_id
+        for needed in ("random", "constant", "ppo", "sac", "td3"):
+            assert needed in names, (env_id, needed)
+
+
+def test_plant_entries_replace_the_generic_ocp_ones():
+    rig = entries_for("ocp_envs/HydraulicRigSine-v0")
+    assert {"p-loop", "ff-fb", "nmpc"} <= set(rig)
+    assert "nmpc-ekf" not in rig and "cmsc-open-loop" not in rig
+    # the rig's "nmpc" is the rig's tracking NMPC, not the generic shrinking-horizon one
+    assert rig["nmpc"] is not get_entry("nmpc")
+    robot = entries_for("ocp_envs/ManutecR3MinEnergy-v0")
+    assert {"tracking", "replay-closed-form"} <= set(robot)
+    assert suite_for("ocp_envs/BatchReactor-v0") is OCP_SUITE
+    assert suite_for("ocp_envs/HydraulicRigSine-v0").env_kwargs("ocp_envs/HydraulicRigSine-v0") == {
+        "duration": 1.0
+    }
+
+
+def test_unknown_env_and_entry_are_clear_errors():
+    with pytest.raises(ValueError, match="unknown env id"):
+        suite_for("ocp_envs/Nope-v0")
+    with pytest.raises(ValueError, match=r"'tracking'.*BatchReactor"):
+        get_entry("tracking", "ocp_envs/BatchReactor-v0")
+
+
+def test_seed_replay_policy_replays_each_seeds_controls_and_holds_the_last():
+    p = SeedReplayPolicy({1: np.array([[1.0], [2.0]]), 2: np.array([[5.0]])})
+    p.reset(1)
+    assert [p.predict(None)[0][0] for _ in range(3)] == [1.0, 2.0, 2.0]
+    p.reset(2)
+    assert p.predict(None)[0][0] == 5.0
+    with pytest.raises(ValueError, match="no controls for episode seed 3"):
+        p.reset(3)
+    with pytest.raises(ValueError, match="finite"):
+        SeedReplayPolicy({0: np.array([[np.nan]])})
+
+
+def _row(entry, j, viol, key):
+    return {
+        "env_id": "e",
+        "split": "nominal",
+        "entry": entry,
+        "objective": j,
+        "reference": 1.0,
+        "train_seed": 0,
+        "job_key": key,
+        "max_violation": viol,
+        "integrated_violation": viol,
+        "step_seconds_median": 0.0,
+        "step_seconds_p95": 0.0,
+    }
+
+
+def test_infeasible_entries_rank_after_feasible_ones_whatever_their_score():
+    # minimised objective: the "lazy" entry saves energy by violating its terminal constraint
+    rows = [
+        _row("random", 10.0, 5.0, "r"),
+        _row("good", 1.5, 0.0, "g"),
+        _row("lazy", 0.0, 3.0, "l"),
+    ]
+    jobs = [
+        {"job_key": k, "kind": "controller", "train_env_steps": None, "train_seconds": None}
+        for k in "rgl"
+    ]
+    ranked = [s.entry for s in scores(rows, jobs)]
+    assert ranked == ["good", "lazy", "random"]
+    lazy = next(s for s in scores(rows, jobs) if s.entry == "lazy")
+    assert lazy.score > 100 and lazy.share_violating == 1.0
