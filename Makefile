@@ -8,7 +8,7 @@ TORCH  ?= torch==2.13.0
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: install test leaderboard leaderboard-full lint bench clean
+.PHONY: install test leaderboard leaderboard-full leaderboard-plants lint bench clean
 
 install: $(STAMP)
 
@@ -29,6 +29,13 @@ leaderboard: $(STAMP)
 
 leaderboard-full: $(STAMP)
 	$(VENV)/bin/ocp-envs leaderboard --budget full --resume --report-dir leaderboards
+
+# the rig and robot envs (leaderboards/suites.py), quick RL budget: about an hour on 2 cores
+PLANT_ENVS := HydraulicRigSine-v0 HydraulicRigSeismic-v0 ManutecR3MinEnergy-v0 \
+	ManutecR3MinTime-v0 ManutecR3Obstacle-v0 ManutecR3Reach-v0
+leaderboard-plants: $(STAMP)
+	$(VENV)/bin/ocp-envs leaderboard --budget quick --resume --db results-plants-quick.sqlite \
+		--report-dir leaderboards/plants-quick $(foreach e,$(PLANT_ENVS),--env ocp_envs/$(e))
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
