@@ -189,7 +189,9 @@ def _reference_line(ref: dict[str, Any]) -> str:
     return (
         f"reference J*: the optimum of each evaluation episode, mean {np.mean(js):.6g} "
         f"(min {np.min(js):.6g}, max {np.max(js):.6g}; {ref.get('method', '?')}; "
-        f"{ref.get('status', '?')}).{scored}"
+        f"{ref.get('status', '?')}; robustness split: {ref.get('robust_status') or '–'}). "
+        "Where the solver did not converge, J* is the replayed value of its best iterate (a "
+        f"feasible upper bound on the optimum).{scored}"
     )
 
 

@@ -145,9 +145,12 @@ def plan(
     store: ResultsStore,
     work_dir: Path,
     log: Callable[[str], None] = print,
+    done: set[str] | frozenset[str] = frozenset(),
 ) -> list[JobSpec]:
     """References (into the store) and the job list: for each env, the entries of its suite
-    (:mod:`leaderboards.suites`), or those of ``entries`` that belong to it."""
+    (:mod:`leaderboards.suites`), or those of ``entries`` that belong to it. An env whose jobs
+    are all in ``done`` (a resumed, finished sweep) is skipped without recomputing its
+    references."""
     from leaderboards.entries import entries_for
     from leaderboards.suites import suite_for
     from ocp_envs.registry import get_info
@@ -162,11 +165,17 @@ def plan(
         skipped = [] if entries is None else [n for n in entries if n not in own]
         if skipped:
             log(f"{env_id}: entries {skipped} do not apply (suite {suite.name!r}); skipped")
-        if not names:
+        keys = [
+            f"{env_id}|{n}|{budget}|seed={s}" for n in names for s in own[n].seeds
+        ]  # JobSpec.key of every job of this env
+        if not names or all(k in done for k in keys):
             continue
         nominal, summary = suite.references(env_id, kwargs, seeds)
         robust_kwargs = {**kwargs, **info.robust_kwargs} if info.robust_kwargs else None
-        robust = suite.references(env_id, robust_kwargs, seeds)[0] if robust_kwargs else {}
+        robust: dict = {}
+        if robust_kwargs:
+            robust, robust_summary = suite.references(env_id, robust_kwargs, seeds)
+            summary = {**summary, "robust_status": robust_summary.get("status", "")}
         j_nominal = {s: r.objective for s, r in nominal.items()}
         j_robust = {s: r.objective for s, r in robust.items()}
         store.write_reference(
@@ -247,7 +256,9 @@ def run_sweep(
     work = Path(work_dir).resolve()
     specs = [
         s
-        for s in plan(env_ids, list(entries) if entries else None, budget, seeds, store, work, log)
+        for s in plan(
+            env_ids, list(entries) if entries else None, budget, seeds, store, work, log, done
+        )
         if s.key not in done
     ]
     log(f"{len(specs)} jobs to run ({len(done)} already done) on {backend} with {workers} workers")
