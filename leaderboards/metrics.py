@@ -16,7 +16,8 @@ For each (env, split, entry):
 
 Ranking: entries without any violating episode first, by descending score; then the entries
 that violate a constraint (an infeasible entry may have a "better" objective, e.g. a robot that
-saves energy by never reaching its target), also by score.
+saves energy by never reaching its target), by ascending share of violating episodes, then by
+score.
 """
 
 from __future__ import annotations
@@ -124,9 +125,7 @@ def scores(episodes: Iterable[Mapping[str, Any]], jobs: Iterable[Mapping[str, An
                 train_seconds=float(np.mean(secs)) if all(s is not None for s in secs) else None,
             )
         )
-    out.sort(
-        key=lambda s: (s.env_id, s.split != "nominal", s.share_violating > 0, -_finite(s.score))
-    )
+    out.sort(key=lambda s: (s.env_id, s.split != "nominal", s.share_violating, -_finite(s.score)))
     return out
 
 

@@ -108,8 +108,9 @@ def budget_note(budget: str, env_ids: Sequence[str]) -> str:
         data = yaml.safe_load(path.read_text()) or {}
         for env_id in env_ids:
             hp = data.get(env_id) or data.get("default") or {}
-            if key in hp:
-                parts.append(f"{algo.upper()} {int(float(hp[key])):,} env steps")
+            part = f"{algo.upper()} {int(float(hp[key])):,} env steps" if key in hp else None
+            if part and part not in parts:
+                parts.append(part)
     where = f"`{key}` of baselines/rl/hyperparams/*.yml"
     return f"{budget} ({', '.join(parts)} per training seed, 3 seeds; {where})"
 

@@ -83,5 +83,9 @@ def test_infeasible_entries_rank_after_feasible_ones_whatever_their_score():
     ]
     ranked = [s.entry for s in scores(rows, jobs)]
     assert ranked == ["good", "lazy", "random"]
+    # among violating entries, the one violating in fewer episodes ranks first
+    rows2 = [*rows, _row("rare", 9.0, 0.0, "x"), _row("rare", 9.0, 1e-3, "x")]
+    jobs2 = [*jobs, {**jobs[0], "job_key": "x"}]
+    assert [s.entry for s in scores(rows2, jobs2)] == ["good", "rare", "lazy", "random"]
     lazy = next(s for s in scores(rows, jobs) if s.entry == "lazy")
     assert lazy.score > 100 and lazy.share_violating == 1.0
