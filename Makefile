@@ -42,7 +42,8 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff format --check .
 
 bench: $(STAMP)
-	for b in env_step harness_overhead ekf_step ocp_solve nmpc_step rl_throughput; do \
+	for b in env_step harness_overhead ekf_step ocp_solve nmpc_step rl_throughput \
+		hydraulic_rig manutec_r3; do \
 		$(PY) benchmarks/$$b.py || exit 1; done
 
 clean:
