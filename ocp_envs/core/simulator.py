@@ -101,7 +101,9 @@ class ExactSimulator(Simulator):
 class RK4Simulator(Simulator):
     """Classical fixed-step Runge-Kutta 4 with ``substeps`` steps per control interval.
 
-    The running cost is integrated as an extra quadrature state with the same steps.
+    The running cost is integrated as an extra quadrature state with the same steps. A
+    subclass may override :meth:`_project` to map every substep's state back into an invariant
+    set (e.g. pressures inside the supply range); here it is the identity.
     """
 
     def __init__(self, model: PlantModel, dt: float, substeps: int = 10):
@@ -113,6 +115,10 @@ class RK4Simulator(Simulator):
             raise ValueError(f"substeps = {substeps!r} must be an integer >= 1")
         super().__init__(model, dt)
         self.substeps = int(substeps)
+
+    def _project(self, x: ca.SX, p: ca.SX) -> ca.SX:
+        """The state after a substep, mapped into the model's invariant set (identity)."""
+        return x
 
     def transition(self, x, u, w0, w1, p, r0, r1, integrand=None, dt=None):
         m = self.model
@@ -133,12 +139,15 @@ class RK4Simulator(Simulator):
             k2, l2 = rhs(xk + 0.5 * h * k1, s0 + 0.5 / n)
             k3, l3 = rhs(xk + 0.5 * h * k2, s0 + 0.5 / n)
             k4, l4 = rhs(xk + h * k3, s0 + 1.0 / n)
-            xk = xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            xk = self._project(xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), p)
             q = q + h / 6 * (l1 + 2 * l2 + 2 * l3 + l4)
         return xk, q
 
     def __repr__(self) -> str:
-        return f"RK4Simulator(model={self.model.name!r}, dt={self.dt:g}, substeps={self.substeps})"
+        return (
+            f"{type(self).__name__}(model={self.model.name!r}, dt={self.dt:g}, "
+            f"substeps={self.substeps})"
+        )
 
 
 def default_simulator(model: PlantModel, dt: float) -> Simulator:

@@ -59,7 +59,7 @@ import casadi as ca
 import numpy as np
 
 from ocp_envs.core.model import Parameter, PlantModel, Symbols, Variable
-from ocp_envs.core.simulator import Simulator
+from ocp_envs.core.simulator import RK4Simulator
 
 SOURCE = "MODELS.md §4 [A] (seed 002 eqs. (1)-(8))"
 SOURCE_BW = "[A] Bouc-Wen elastomeric isolator (seed 002 figs. 5-6, its ref. [24])"
@@ -230,7 +230,7 @@ def hydraulic_rig_model(smooth: bool = False, specimen: bool = False) -> PlantMo
     )
 
 
-class ProjectedRK4Simulator(Simulator):
+class ProjectedRK4Simulator(RK4Simulator):
     """Fixed-step RK4 with ``substeps`` steps per control interval, the load pressure projected
     onto ``[-Ps, Ps]`` after every substep (relief / anti-cavitation valves) and the Bouc-Wen
     variable onto its invariant interval ``|z| <= A_bw / (beta_bw + gamma_bw)`` (a no-op up to
@@ -245,10 +245,7 @@ class ProjectedRK4Simulator(Simulator):
     """
 
     def __init__(self, model: PlantModel, dt: float, substeps: int = 4):
-        if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer) or substeps < 1:
-            raise ValueError(f"substeps = {substeps!r} must be an integer >= 1")
-        super().__init__(model, dt)
-        self.substeps = int(substeps)
+        super().__init__(model, dt, substeps)
 
     def _project(self, x: ca.SX, p: ca.SX) -> ca.SX:
         m = self.model
@@ -264,32 +261,3 @@ class ProjectedRK4Simulator(Simulator):
             else:
                 parts.append(xs[name])
         return ca.vertcat(*parts)
-
-    def transition(self, x, u, w0, w1, p, r0, r1, integrand=None, dt=None):
-        m = self.model
-        n = self.substeps
-        h = (self.dt if dt is None else dt) / n
-
-        def f(xk, s):
-            ws = (1 - s) * w0 + s * w1
-            xd = m.rhs_expr(xk, u, ws, p)
-            if integrand is None:
-                return xd, ca.SX(0.0)
-            return xd, integrand(xk, u, ws, p, (1 - s) * r0 + s * r1)
-
-        xk, q = x, ca.SX(0.0)
-        for i in range(n):
-            s0 = i / n
-            k1, l1 = f(xk, s0)
-            k2, l2 = f(xk + 0.5 * h * k1, s0 + 0.5 / n)
-            k3, l3 = f(xk + 0.5 * h * k2, s0 + 0.5 / n)
-            k4, l4 = f(xk + h * k3, s0 + 1.0 / n)
-            xk = self._project(xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), p)
-            q = q + h / 6 * (l1 + 2 * l2 + 2 * l3 + l4)
-        return xk, q
-
-    def __repr__(self) -> str:
-        return (
-            f"ProjectedRK4Simulator(model={self.model.name!r}, dt={self.dt:g}, "
-            f"substeps={self.substeps})"
-        )
