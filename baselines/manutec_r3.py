@@ -658,23 +658,13 @@ def reference_plant(prm: ManutecR3Parameters = NOMINAL, margin: float = REFERENC
     [kg] and the target ``qT1..qT3`` [rad] (only the terminal constraint of
     :func:`reference_problem` reads the target), state bounds ``margin`` inside."""
     from ocp_envs.core.model import Parameter, PlantModel
-    from ocp_envs.plants.manutec_r3.model import state_variables
+    from ocp_envs.plants.manutec_r3.model import second_order_rhs, state_variables
     from ocp_envs.plants.manutec_r3.parameters import PAYLOAD_MAX, SOURCE
 
     qdd_fun = payload_acceleration_function(prm)
     inner = _shrunk(prm, margin)
 
-    def rhs(x, u, w, p):
-        xv = x.vector
-        qdd = qdd_fun(xv[0:3], xv[3:6], u.vector, p.m_L)
-        return {
-            "q1": x.qd1,
-            "q2": x.qd2,
-            "q3": x.qd3,
-            "qd1": qdd[0],
-            "qd2": qdd[1],
-            "qd3": qdd[2],
-        }
+    rhs = second_order_rhs(lambda q, qd, u, p: qdd_fun(q, qd, u, p.m_L))
 
     base = manutec_r3_model(prm)
     params = [

@@ -159,12 +159,13 @@ def acceleration_function(prm: ManutecR3Parameters = NOMINAL) -> ca.Function:
     )
 
 
-def _rhs(prm: ManutecR3Parameters):
-    qdd_fun = acceleration_function(prm)
+def second_order_rhs(qdd_of: Any):
+    """The PlantModel right-hand side ``q' = qd``, ``qd' = qdd_of(q, qd, u, p)`` of a robot
+    model whose forward dynamics are ``qdd_of`` (``p``: the parameter view)."""
 
     def rhs(x: Symbols, u: Symbols, w: Symbols, p: Symbols) -> dict[str, ca.SX]:
         xv = x.vector
-        qdd = qdd_fun(xv[0:3], xv[3:6], u.vector, p.m_L)
+        qdd = qdd_of(xv[0:3], xv[3:6], u.vector, p)
         return {
             "q1": x.qd1,
             "q2": x.qd2,
@@ -175,6 +176,11 @@ def _rhs(prm: ManutecR3Parameters):
         }
 
     return rhs
+
+
+def _rhs(prm: ManutecR3Parameters):
+    qdd_fun = acceleration_function(prm)
+    return second_order_rhs(lambda q, qd, u, p: qdd_fun(q, qd, u, p.m_L))
 
 
 def state_variables(prm: ManutecR3Parameters = NOMINAL) -> tuple[Variable, ...]:

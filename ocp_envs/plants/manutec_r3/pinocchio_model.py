@@ -31,8 +31,8 @@ import casadi as ca
 import numpy as np
 import pinocchio as pin
 
-from ocp_envs.core.model import Parameter, PlantModel, Symbols
-from ocp_envs.plants.manutec_r3.model import state_variables
+from ocp_envs.core.model import Parameter, PlantModel
+from ocp_envs.plants.manutec_r3.model import second_order_rhs, state_variables
 from ocp_envs.plants.manutec_r3.parameters import (
     ARM1_MASS,
     NOMINAL,
@@ -302,18 +302,7 @@ def pinocchio_plant_model(
     built into the model (``prm.payload``); the parameter ``m_L`` only records it and must keep
     that value."""
     qdd_fun = pinocchio_acceleration_function(prm, rotor_coupling)
-
-    def rhs(x: Symbols, u: Symbols, w: Symbols, p: Symbols) -> dict[str, ca.SX]:
-        xv = x.vector
-        qdd = qdd_fun(xv[0:3], xv[3:6], u.vector)
-        return {
-            "q1": x.qd1,
-            "q2": x.qd2,
-            "q3": x.qd3,
-            "qd1": qdd[0],
-            "qd2": qdd[1],
-            "qd3": qdd[2],
-        }
+    rhs = second_order_rhs(lambda q, qd, u, p: qdd_fun(q, qd, u))
 
     from ocp_envs.plants.manutec_r3.model import manutec_r3_model
 
