@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass
 from typing import Any
 
 from baselines.certified import EpisodeOptimum
@@ -43,7 +43,6 @@ class Suite:
     generic_entries: tuple[str, ...]
     module: str | None = None  # the plant's baselines module (plant entries, references)
     method: str = ""  # how the references are computed, for the report
-    kwargs: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
 
     def _module(self):
         return importlib.import_module(self.module) if self.module else None
@@ -51,8 +50,7 @@ class Suite:
     def env_kwargs(self, env_id: str) -> dict[str, Any]:
         """The env arguments the leaderboard scores ``env_id`` under."""
         mod = self._module()
-        table = getattr(mod, "LEADERBOARD_KWARGS", {}) if mod else self.kwargs
-        return dict(table.get(env_id, {}))
+        return dict(getattr(mod, "LEADERBOARD_KWARGS", {}).get(env_id, {})) if mod else {}
 
     def plant_entries(self) -> dict[str, tuple[str, Callable[[Any], Any]]]:
         mod = self._module()
@@ -134,8 +132,6 @@ def _ocp_references(env_id: str, env_kwargs: dict[str, Any], seeds: Sequence[int
             raise RuntimeError(f"{env_id}: no certified reference: {ref.message}")
         u = np.asarray(ref.controls, dtype=float)
         refs = {int(s): EpisodeOptimum(int(s), ref.replayed, u, ref.objective, True) for s in seeds}
-        from dataclasses import asdict
-
         summary = {k: v for k, v in asdict(ref).items() if k != "controls"}
         return refs, summary
     env = gym.make(env_id, **env_kwargs)

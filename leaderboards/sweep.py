@@ -50,7 +50,12 @@ class JobSpec:
 
     @property
     def key(self) -> str:
-        return f"{self.env_id}|{self.entry}|{self.budget}|seed={self.train_seed}"
+        return job_key(self.env_id, self.entry, self.budget, self.train_seed)
+
+
+def job_key(env_id: str, entry: str, budget: str, train_seed: int) -> str:
+    """The results store's key of one job."""
+    return f"{env_id}|{entry}|{budget}|seed={train_seed}"
 
 
 def _now() -> str:
@@ -165,9 +170,7 @@ def plan(
         skipped = [] if entries is None else [n for n in entries if n not in own]
         if skipped:
             log(f"{env_id}: entries {skipped} do not apply (suite {suite.name!r}); skipped")
-        keys = [
-            f"{env_id}|{n}|{budget}|seed={s}" for n in names for s in own[n].seeds
-        ]  # JobSpec.key of every job of this env
+        keys = [job_key(env_id, n, budget, s) for n in names for s in own[n].seeds]
         if not names or all(k in done for k in keys):
             continue
         nominal, summary = suite.references(env_id, kwargs, seeds)
