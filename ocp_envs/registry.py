@@ -43,7 +43,7 @@ ENVS: tuple[EnvInfo, ...] = (
         id="ocp_envs/HydraulicRigSeismic-v0",
         entry_point="ocp_envs.plants.hydraulic_rig.env:HydraulicRigSeismicEnv",
         summary="seismic test rig with Bouc-Wen isolator: track earthquake-like records at 1 kHz",
-        reference="no published value; see BENCHMARKS.md (baselines/hydraulic_rig.py)",
+        reference="per-episode optimum (leaderboards/plants-quick/README.md)",
         robust_kwargs={"parameter_perturbation": 0.1, "measurement_noise": 1.0},
     ),
     EnvInfo(

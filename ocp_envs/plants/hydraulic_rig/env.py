@@ -254,7 +254,8 @@ class HydraulicRigSeismicEnv(HydraulicRigEnv):
     | ``substeps`` | 4 | integer 1 ... 100 | RK4 substeps per 1 ms step |
 
     ## Reference values
-    The controllers of ``baselines/hydraulic_rig.py`` and their scores are in BENCHMARKS.md.
+    No published value; the per-episode optima and the scores of the controllers of
+    ``baselines/hydraulic_rig.py`` are in ``leaderboards/plants-quick/README.md``.
 
     ## Version History
     - v0: initial release.
