@@ -39,8 +39,10 @@ import casadi as ca
 import gymnasium as gym
 import numpy as np
 
+from baselines.actions import project
 from baselines.certified import EpisodeOptimum, replay
 from baselines.ekf import ExtendedKalmanFilter
+from baselines.simple import OpenLoopPolicy
 from ocp_envs.core.model import Parameter, PlantModel, Variable
 from ocp_envs.core.simulator import RK4Simulator, Simulator
 from ocp_envs.core.task import Problem
@@ -48,6 +50,9 @@ from ocp_envs.core.validation import check_int, check_number
 from ocp_envs.plants.hydraulic_rig.env import HydraulicRigEnv
 from ocp_envs.plants.hydraulic_rig.model import U_MAX, V_EPS, hydraulic_rig_model
 from ocp_envs.plants.hydraulic_rig.tasks import DT, RHO_U
+
+U_LOW, U_HIGH = np.array([-U_MAX]), np.array([U_MAX])
+"""The valve input's bounds [V] as arrays: every controller's action is projected onto them."""
 
 # observation layout of the rig envs
 OBS_Y, OBS_P, OBS_V, OBS_T, OBS_REF = 0, 1, 2, 3, 4
@@ -103,7 +108,7 @@ class ProportionalLoop:
 
     def predict(self, obs: np.ndarray, state: Any = None, **_: Any) -> tuple[np.ndarray, Any]:
         e = obs[OBS_REF] - obs[OBS_Y]
-        return np.array([min(max(self.gain * e, -self.u_max), self.u_max)]), state
+        return project(min(max(self.gain * e, -self.u_max), self.u_max), U_LOW, U_HIGH), state
 
 
 # ---------------------------------------------------------------------------------------------
@@ -180,7 +185,7 @@ class FeedforwardFeedback:
 
     def predict(self, obs: np.ndarray, state: Any = None, **_: Any) -> tuple[np.ndarray, Any]:
         u = self.feedforward(_preview(obs)) + self.gain * (obs[OBS_REF] - obs[OBS_Y])
-        return np.array([min(max(u, -U_MAX), U_MAX)]), state
+        return project(u, U_LOW, U_HIGH), state
 
 
 # ---------------------------------------------------------------------------------------------
@@ -534,11 +539,12 @@ class TrackingNMPC:
             Hm = Hs.reshape(self.H, self.H) + self._lm
             d = _box_qp(Hm, g, -U_MAX - U, U_MAX - U)
             U += d
+            np.clip(U, -U_MAX, U_MAX, out=U)  # U + (U_MAX - U) can round one ulp past U_MAX
             if n_iter > 1 and np.max(np.abs(d)) < 1e-9:
                 break
         self.costs.append(float(cost[0]))
         self._U = U.copy()
-        u = np.array([U[0]])
+        u = project(U[:1], U_LOW, U_HIGH)
         self._u_prev = u
         self.solve_times.append(time.perf_counter() - t0)
         return u.copy(), state
@@ -653,23 +659,6 @@ def _rollout(env: gym.Env, policy: Any, seed: int) -> tuple[np.ndarray, dict]:
             return np.array(us), info
 
 
-class _Replay:
-    """Open-loop replay of optimal controls (the certified entry)."""
-
-    def __init__(self, controls: np.ndarray, name: str):
-        self.controls = np.asarray(controls, dtype=float)
-        self.name = name
-        self._k = 0
-
-    def reset(self, seed: int | None = None) -> None:
-        self._k = 0
-
-    def predict(self, obs: np.ndarray, state: Any = None, **_: Any) -> tuple[np.ndarray, Any]:
-        u = self.controls[min(self._k, len(self.controls) - 1)]
-        self._k += 1
-        return u.copy(), state
-
-
 # ---------------------------------------------------------------------------------------------
 # builders for the leaderboard
 # ---------------------------------------------------------------------------------------------
@@ -697,11 +686,11 @@ def build_nmpc(env: gym.Env, horizon: int | None = None) -> TrackingNMPC:
     return TrackingNMPC(rig_parameters(rig.problem), horizon=min(H, 20), measurement_noise=noise)
 
 
-def build_certified(env: gym.Env, seed: int = 0) -> _Replay:
+def build_certified(env: gym.Env, seed: int = 0) -> OpenLoopPolicy:
     """The certified optimum of episode ``seed`` replayed open loop (only meaningful on the
     episode it was computed for, and on short episodes: see :func:`certified_optimum`)."""
     opt = certified_optimum(env, seed=seed)
-    return _Replay(opt.controls, "certified-optimum")
+    return OpenLoopPolicy(opt.controls, "certified-optimum", action_space=env.action_space)
 
 
 # ---------------------------------------------------------------------------------------------

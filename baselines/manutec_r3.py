@@ -32,6 +32,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from baselines.actions import project
 from baselines.collocation import DirectCollocation, collocation_coefficients
 from baselines.ocp import OCPSolution
 from ocp_envs.core.task import Problem
@@ -343,6 +344,7 @@ class ReplayController:
         self.plan = plan
         self.controls = None if controls is None else self._check(controls)
         self.name = name
+        self._u_max = np.full(3, float(NOMINAL.u_max))
         self._k = 0
 
     @staticmethod
@@ -365,7 +367,7 @@ class ReplayController:
         self._k += 1
         if k >= len(self.controls):
             return np.zeros(3), None
-        return self.controls[k].copy(), None
+        return project(self.controls[k], -self._u_max, self._u_max), None
 
 
 class Reference:
@@ -449,6 +451,7 @@ class TrackingController:
         self._model = build_pinocchio_model(self.prm)
         self._data = self._model.createData()
         self._fc = np.asarray(self.prm.Fc)
+        self._u_max = np.full(3, float(self.prm.u_max))
         self.name = name
         self._k = 0
         self.last_plan: OCPSolution | None = None
@@ -478,8 +481,7 @@ class TrackingController:
             tau = self._fc * u_ff + M @ a_fb
         else:  # after the plan: hold the target (gravity and Coriolis compensated)
             tau = pin.rnea(self._model, self._data, q, qd, a_fb)
-        u = np.clip(tau / self._fc, -self.prm.u_max, self.prm.u_max)
-        return u, None
+        return project(tau / self._fc, -self._u_max, self._u_max), None
 
 
 # ---- controllers for each env -------------------------------------------------------------------

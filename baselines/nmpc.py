@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from baselines.actions import project
 from baselines.ocp import SOLVERS, OCPSolution, Transcription, signal_grid
 from ocp_envs.core.task import Problem
 from ocp_envs.core.validation import check_int
@@ -160,7 +161,7 @@ class NMPC:
         tr = self.transcription(n, rti=use_rti)  # built once per horizon length, then cached
         t0 = time.perf_counter()
         x, p = self._estimate(np.asarray(obs, dtype=float))
-        u = self._control(tr, x, p, n, use_rti)
+        u = project(self._control(tr, x, p, n, use_rti), *self.problem.model.control_bounds)
         self._k += 1
         self._u_prev = u
         self.solve_times.append(time.perf_counter() - t0)
@@ -245,7 +246,7 @@ class NMPC:
         ok = sol.success or (use_rti and np.all(np.isfinite(sol.u)) and sol.status != "error")
         if ok:
             self._plan, self._plan_k = sol, self._k
-            return np.clip(sol.u[0], *self.problem.model.control_bounds)
+            return sol.u[0]
         # fallback: the next control of the previous plan
         self.fallbacks += 1
         if self._plan is not None:

@@ -7,6 +7,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from baselines.actions import box_bounds, project
+
 
 class RandomPolicy:
     """Uniform random actions inside the action space, from a seeded ``numpy`` Generator.
@@ -28,7 +30,7 @@ class RandomPolicy:
 
     def predict(self, obs: np.ndarray, state: Any = None, **_: Any) -> tuple[np.ndarray, Any]:
         low, high = self.action_space.low, self.action_space.high
-        return self._rng.uniform(low, high).astype(self.action_space.dtype), state
+        return project(self._rng.uniform(low, high), low, high), state
 
 
 class ConstantPolicy:
@@ -57,16 +59,24 @@ class ConstantPolicy:
         return self.action.copy(), state
 
 
+def _replay_controls(controls: Any, low: np.ndarray, what: str) -> np.ndarray:
+    u = np.asarray(controls, dtype=float)
+    if u.ndim != 2 or len(u) == 0 or u.shape[1] != low.size or not np.all(np.isfinite(u)):
+        raise ValueError(
+            f"{what} must be a finite, non-empty (steps, {low.size}) array, got shape {u.shape}"
+        )
+    return u
+
+
 class OpenLoopPolicy:
-    """Replays a fixed control sequence (e.g. an optimal open-loop solution), one per step."""
+    """Replays a fixed control sequence (e.g. an optimal open-loop solution), one per step,
+    projected onto ``action_space`` (a Box, or a ``(low, high)`` pair)."""
 
     name = "open-loop"
 
-    def __init__(self, controls: np.ndarray, name: str = "open-loop"):
-        u = np.asarray(controls, dtype=float)
-        if u.ndim != 2 or not np.all(np.isfinite(u)):
-            raise ValueError(f"controls must be a finite (steps, nu) array, got shape {u.shape}")
-        self.controls = u
+    def __init__(self, controls: np.ndarray, name: str = "open-loop", *, action_space: Any):
+        self._low, self._high = box_bounds(action_space)
+        self.controls = _replay_controls(controls, self._low, "controls")
         self.name = name
         self._k = 0
 
@@ -78,7 +88,7 @@ class OpenLoopPolicy:
             raise RuntimeError(f"open-loop sequence of {len(self.controls)} steps is exhausted")
         u = self.controls[self._k]
         self._k += 1
-        return u.copy(), state
+        return project(u, self._low, self._high), state
 
 
 class SeedReplayPolicy:
@@ -90,18 +100,16 @@ class SeedReplayPolicy:
 
     name = "seed-replay"
 
-    def __init__(self, controls: dict[int, np.ndarray], name: str = "seed-replay"):
+    def __init__(
+        self, controls: dict[int, np.ndarray], name: str = "seed-replay", *, action_space: Any
+    ):
         if not controls:
             raise ValueError("controls must map at least one episode seed to a control sequence")
-        self.controls: dict[int, np.ndarray] = {}
-        for seed, u in controls.items():
-            u = np.asarray(u, dtype=float)
-            if u.ndim != 2 or len(u) == 0 or not np.all(np.isfinite(u)):
-                raise ValueError(
-                    f"controls[{seed}] must be a finite, non-empty (steps, nu) array, "
-                    f"got shape {u.shape}"
-                )
-            self.controls[int(seed)] = u
+        self._low, self._high = box_bounds(action_space)
+        self.controls: dict[int, np.ndarray] = {
+            int(seed): _replay_controls(u, self._low, f"controls[{seed}]")
+            for seed, u in controls.items()
+        }
         self.name = name
         self._u = next(iter(self.controls.values()))
         self._k = 0
@@ -117,4 +125,4 @@ class SeedReplayPolicy:
     def predict(self, obs: np.ndarray, state: Any = None, **_: Any) -> tuple[np.ndarray, Any]:
         u = self._u[min(self._k, len(self._u) - 1)]
         self._k += 1
-        return u.copy(), state
+        return project(u, self._low, self._high), state

@@ -71,7 +71,9 @@ def _certified(ctx: Context) -> Built:
     from baselines.simple import SeedReplayPolicy
 
     policies = {
-        split: SeedReplayPolicy(controls, "certified-optimum")
+        split: SeedReplayPolicy(
+            controls, "certified-optimum", action_space=ctx.env.action_space
+        )
         for split, controls in ctx.reference_controls.items()
     }
     return Built(
@@ -123,7 +125,7 @@ def _cmsc_open_loop(ctx: Context) -> Built:
     if not sol.success:
         raise RuntimeError(f"CMSC failed on {ctx.env_id}: {sol.message}")
     return Built(
-        OpenLoopPolicy(sol.u, "cmsc-open-loop"),
+        OpenLoopPolicy(sol.u, "cmsc-open-loop", action_space=ctx.env.action_space),
         config={"method": sol.method, "iterations": sol.iterations},
     )
 

@@ -43,7 +43,9 @@ def test_unknown_env_and_entry_are_clear_errors():
 
 
 def test_seed_replay_policy_replays_each_seeds_controls_and_holds_the_last():
-    p = SeedReplayPolicy({1: np.array([[1.0], [2.0]]), 2: np.array([[5.0]])})
+    p = SeedReplayPolicy(
+        {1: np.array([[1.0], [2.0]]), 2: np.array([[5.0]])}, action_space=([0.0], [5.0])
+    )
     p.reset(1)
     assert [p.predict(None)[0][0] for _ in range(3)] == [1.0, 2.0, 2.0]
     p.reset(2)
@@ -51,7 +53,7 @@ def test_seed_replay_policy_replays_each_seeds_controls_and_holds_the_last():
     with pytest.raises(ValueError, match="no controls for episode seed 3"):
         p.reset(3)
     with pytest.raises(ValueError, match="finite"):
-        SeedReplayPolicy({0: np.array([[np.nan]])})
+        SeedReplayPolicy({0: np.array([[np.nan]])}, action_space=([0.0], [5.0]))
 
 
 def _row(entry, j, viol, key):

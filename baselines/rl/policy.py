@@ -14,6 +14,7 @@ from gymnasium.spaces import Box
 from gymnasium.wrappers.utils import rescale_box
 from stable_baselines3.common.vec_env import VecNormalize
 
+from baselines.actions import project
 from baselines.rl.train import ALGO_CLASSES, CONFIG_FORMAT, CONFIG_NAME, MODEL_NAME
 
 
@@ -143,7 +144,12 @@ class RLPolicy:
                 action, _ = self.model.predict(x, deterministic=False)
                 self._torch_state = torch.get_rng_state()
         u = self._to_env(np.asarray(action, dtype=self._dtype))
-        return np.clip(u, self._low, self._high).astype(self._dtype, copy=False), state
+        if u.ndim > 1:  # a batch of observations: each row projected
+            u = np.minimum(np.maximum(u, self._low), self._high)
+        else:
+            u = project(u, self._low, self._high)
+        # a float64 value inside float32 bounds rounds to a float32 value inside them
+        return u.astype(self._dtype, copy=False), state
 
     def __repr__(self) -> str:
         return f"RLPolicy({self.name}, env={self.env_id})"
