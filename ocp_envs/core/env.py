@@ -32,6 +32,11 @@ from ocp_envs.core.fastfun import FastFunction
 from ocp_envs.core.model import ParameterSet
 from ocp_envs.core.simulator import Simulator, default_simulator
 from ocp_envs.core.task import Problem
+from ocp_envs.core.validation import check_options, check_parameter_options, real_vector
+
+RESET_OPTIONS = ("initial_state", "parameters")
+"""The keys ``reset(options=...)`` accepts: ``initial_state`` (the state in model order, inside
+the state bounds) and ``parameters`` (a mapping of parameter values for this episode)."""
 
 
 def _largest_violation(g):
@@ -235,12 +240,7 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
         # One draw from the env's generator keys the episode; each source of randomness gets its
         # own stream from that key (made only if the source is switched on).
         key = int(self.np_random.integers(0, 2**63))
-        options = dict(options or {})
-        unknown = set(options) - {"initial_state", "parameters"}
-        if unknown:
-            raise ValueError(
-                f"unknown reset options {sorted(unknown)}; allowed: 'initial_state', 'parameters'"
-            )
+        options = check_options(options, RESET_OPTIONS)
 
         # parameters
         params = pr.parameters
@@ -251,7 +251,7 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
                 **{n: v * (1 + di) for (n, v), di in zip(params.items(), d, strict=True)}
             )
         if "parameters" in options:
-            params = params.replace(**options["parameters"])
+            params = params.replace(**check_parameter_options(options["parameters"]))
         self.parameters = params
         self._in_p[:] = params.as_array()
 
@@ -261,12 +261,12 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._x0_spread:
             x0 = np.clip(x0 + self._x0_std * _stream(key, 1).standard_normal(model.nx), x_lo, x_hi)
         if "initial_state" in options:
-            x0 = np.asarray(options["initial_state"], dtype=float)
-            if x0.shape != (model.nx,) or not np.all(np.isfinite(x0)):
-                raise ValueError(
-                    f"options['initial_state'] = {options['initial_state']!r} must be "
-                    f"{model.nx} finite numbers ({', '.join(model.state_names)})"
-                )
+            x0 = real_vector(
+                "options['initial_state']",
+                options["initial_state"],
+                model.nx,
+                ", ".join(model.state_names),
+            )
             if np.any(x0 < x_lo) or np.any(x0 > x_hi):
                 raise ValueError(
                     f"options['initial_state'] = {x0.tolist()} is outside the state bounds "
@@ -349,14 +349,11 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _write_action(self, action: np.ndarray) -> float:
         """Check ``action``, write it clipped into the step's input; return the violation."""
-        u = np.asarray(action, dtype=np.float64)
-        if u.shape != self._u_lo.shape:
-            if u.size != self._nu:
-                raise ValueError(
-                    f"action {action!r} has shape {np.shape(action)}, expected {self._u_lo.shape}"
-                )
-            u = u.reshape(self._u_lo.shape)
-        values = u.tolist()
+        if type(action) is np.ndarray and action.dtype == np.float64 and action.size == self._nu:
+            values = action.ravel().tolist()  # the fast path: what agents and controllers send
+        else:
+            shape = f"float64, shape {self._u_lo.shape}"
+            values = real_vector("action", action, self._nu, shape, finite=False).tolist()
         violation = 0.0
         for i, (lo, hi) in enumerate(self._u_bounds):
             v = values[i]

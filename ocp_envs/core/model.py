@@ -19,6 +19,8 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
+from ocp_envs.core.validation import real_number
+
 
 @dataclass(frozen=True)
 class Variable:
@@ -66,12 +68,9 @@ class Parameter:
 
     def validate(self, value: object) -> float:
         """Return ``value`` as a float, or raise ``ValueError`` naming it and the allowed range."""
-        try:
-            v = float(value)  # type: ignore[arg-type]
-        except (TypeError, ValueError):
-            raise ValueError(
-                f"parameter {self.name!r} must be a real number, got {value!r}"
-            ) from None
+        v = real_number(value)
+        if v is None:
+            raise ValueError(f"parameter {self.name!r} must be a real number, got {value!r}")
         below = v <= self.lower if self.lower_strict else v < self.lower
         if not math.isfinite(v) or below or v > self.upper:
             raise ValueError(

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 from ocp_envs.core.env import OCPEnv
 from ocp_envs.core.task import Problem
-from ocp_envs.core.validation import check_int, check_number
+from ocp_envs.core.validation import check_int, check_number, real_number
 from ocp_envs.plants.batch_reactor.model import batch_reactor_model
 from ocp_envs.plants.batch_reactor.tasks import max_yield_task
 
@@ -108,11 +108,13 @@ class BatchReactorEnv(OCPEnv):
             "parameter_perturbation", parameter_perturbation, 0.0, 1.0, high_open=True
         )
         try:
-            x0 = [float(v) for v in initial_state]
-        except (TypeError, ValueError):
+            x0 = [real_number(v) for v in initial_state]
+        except TypeError:
+            x0 = [None]
+        if None in x0:  # strings, booleans and complex numbers are refused, not coerced
             raise ValueError(
                 f"initial_state = {initial_state!r} must be two numbers (x1(0), x2(0))"
-            ) from None
+            )
         model = batch_reactor_model()
         task = max_yield_task(
             model,

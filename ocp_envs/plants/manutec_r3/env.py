@@ -14,7 +14,13 @@ import gymnasium as gym
 import numpy as np
 
 from ocp_envs.core.task import Problem
-from ocp_envs.core.validation import check_int, check_number
+from ocp_envs.core.validation import (
+    check_int,
+    check_number,
+    check_options,
+    check_parameter_options,
+    real_vector,
+)
 from ocp_envs.plants.manutec_r3.mjcf import TIMESTEP, manutec_r3_mjcf
 from ocp_envs.plants.manutec_r3.model import forward_kinematics_np, manutec_r3_model
 from ocp_envs.plants.manutec_r3.parameters import (
@@ -56,6 +62,30 @@ MIN_TIME_LIMIT = 1.0
 """Truncation time of the minimum-time env [s]."""
 
 KINDS = ("min_energy", "min_time", "reach", "obstacle")
+
+RESET_OPTIONS = ("initial_state", "parameters")
+"""The keys ``reset(options=...)`` accepts: ``initial_state`` (``q`` [rad], ``qd`` [rad/s],
+inside the bounds; Reach: the episode's start, its target still drawn from the seed) and
+``parameters`` (``{"m_L": payload [kg]}``, 0 ... 15, instead of the configured or drawn one)."""
+
+
+def _check_box(box: object) -> Box:
+    """``box`` if it is a :class:`~.tasks.Box` with a finite centre and positive half extents
+    [m], else ``ValueError`` (``None`` too: an obstacle env without an obstacle is another
+    task, ManutecR3MinEnergy-v0's)."""
+    if not isinstance(box, Box):
+        raise ValueError(
+            f"box = {box!r} must be an ocp_envs.plants.manutec_r3.tasks.Box(center=(x, y, z), "
+            f"half=(hx, hy, hz)) [m]; the default is {OBSTACLE}"
+        )
+    center = real_vector("box.center", box.center, 3, "x, y, z [m]")
+    half = real_vector("box.half", box.half, 3, "hx, hy, hz [m]")
+    if np.any(half <= 0.0) or np.any(half > 2.0) or np.any(np.abs(center) > 3.0):
+        raise ValueError(
+            f"box = {box!r} is outside the work cell: half extents must be in (0, 2] m and the "
+            "centre within 3 m of the base"
+        )
+    return Box(tuple(center.tolist()), tuple(half.tolist()))
 
 
 class ManutecR3Env(gym.Env[np.ndarray, np.ndarray]):
@@ -128,6 +158,11 @@ class ManutecR3Env(gym.Env[np.ndarray, np.ndarray]):
     ``payload``, so the draw is a model error for a controller). Each kg of payload adds about
     5 ms to the minimum time; the 0.53 s minimum-energy motion is feasible up to about 5 kg.
 
+    ``reset(options=...)`` takes ``initial_state`` (6 numbers ``q`` [rad], ``qd`` [rad/s]
+    inside the angle and speed bounds; Reach: the episode's start, the target still drawn from
+    the seed) and ``parameters`` (``{"m_L": payload}`` [kg], 0 ... 15) for that episode; any
+    other key is refused with a ``ValueError`` naming it.
+
     ## Episode End
     - MinEnergy (tf = 0.53 s, 106 steps), Reach (1.5 s, 300 steps), Obstacle (0.8 s, 160 steps):
       terminated at ``t = tf``.
@@ -147,6 +182,9 @@ class ManutecR3Env(gym.Env[np.ndarray, np.ndarray]):
     | ``tol`` | 0.01 | (0, 1] rad | success tolerance on ``d`` |
     | ``render_mode`` | None | None, ``"rgb_array"`` | MuJoCo offscreen (``MUJOCO_GL=egl``) |
     | ``width``, ``height`` | 640, 480 | 16 ... 640, 16 ... 480 | image size |
+    | ``box`` | ``OBSTACLE`` | ``tasks.Box``: centre within 3 m, half extents (0, 2] m | Obstacle |
+
+    Numbers given as strings (``payload="1"``) are refused, not converted.
 
     ## Reference values
     Closed form, continuous time (MODELS.md §2): minimum time tf* = 0.495191 s (all three speed
@@ -195,7 +233,9 @@ class ManutecR3Env(gym.Env[np.ndarray, np.ndarray]):
         self.nominal = NOMINAL.with_payload(check_number("payload", payload, 0.0, PAYLOAD_MAX))
         self.random_payload = bool(random_payload)
         self.payload_max = check_number("payload_max", payload_max, 0.0, PAYLOAD_MAX)
-        self.box = box if kind == "obstacle" else None
+        self.box = _check_box(box) if kind == "obstacle" else None
+        if kind != "obstacle" and box is not OBSTACLE:
+            raise ValueError(f"box = {box!r}: only ManutecR3Obstacle-v0 takes a box")
         prm = self.nominal
         self._mj_model = mujoco.MjModel.from_xml_string(
             manutec_r3_mjcf(prm.with_payload(max(prm.payload, 1.0)), obstacle=self.box)
@@ -332,14 +372,42 @@ class ManutecR3Env(gym.Env[np.ndarray, np.ndarray]):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
+        options = check_options(options, RESET_OPTIONS)
         rng = self.np_random
         payload = self.nominal.payload
         if self.random_payload:
             payload = float(rng.uniform(0.0, self.payload_max))
+        if "parameters" in options:
+            values = check_parameter_options(options["parameters"])
+            if set(values) - {"m_L"}:
+                raise ValueError(
+                    f"unknown parameters {sorted(set(values) - {'m_L'})} in options['parameters']"
+                    "; allowed: 'm_L' (payload [kg])"
+                )
+            if "m_L" in values:
+                payload = check_number(
+                    "options['parameters']['m_L']", values["m_L"], 0.0, PAYLOAD_MAX
+                )
+        q0, qd0 = self._q0, np.zeros(3)
         if self.kind == "reach":
             q0, qT = sample_reach(rng, self.nominal)
-            self._q0 = q0
             self._set_target(qT)
+        if "initial_state" in options:
+            x0 = real_vector(
+                "options['initial_state']",
+                options["initial_state"],
+                6,
+                "q1, q2, q3 [rad], qd1, qd2, qd3 [rad/s]",
+            )
+            hi = np.concatenate([self._q_max, self._qd_max])
+            if np.any(np.abs(x0) > hi):
+                raise ValueError(
+                    f"options['initial_state'] = {x0.tolist()} is outside the state bounds "
+                    f"[{(-hi).tolist()}, {hi.tolist()}]"
+                )
+            q0, qd0 = x0[:3], x0[3:]
+        if self.kind == "reach":
+            self._q0 = q0
         self._prm_episode = self.nominal.with_payload(payload)
         self._mj_model.body_mass[self._payload_body] = payload
         self.parameters = {"m_L": payload}
@@ -347,8 +415,8 @@ class ManutecR3Env(gym.Env[np.ndarray, np.ndarray]):
             self.problem = self._make_problem(self.nominal.payload)
         d = self._mj_data
         self._mujoco.mj_resetData(self._mj_model, d)
-        d.qpos[:] = self._q0
-        d.qvel[:] = 0.0
+        d.qpos[:] = q0
+        d.qvel[:] = qd0
         d.ctrl[:] = 0.0
         self._mujoco.mj_forward(self._mj_model, d)
         self._k = 0
@@ -364,7 +432,8 @@ class ManutecR3Env(gym.Env[np.ndarray, np.ndarray]):
             "distance": self.distance(x),
             "payload": payload,
             "parameters": dict(self.parameters),
-            "q0": self._q0.copy(),
+            "q0": np.array(q0, dtype=float),
+            "initial_state": x.copy(),
             "q_target": self._qT.copy(),
         }
         return self._obs(), info
@@ -372,10 +441,11 @@ class ManutecR3Env(gym.Env[np.ndarray, np.ndarray]):
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._needs_reset:
             raise RuntimeError("call reset() before step() (the episode has ended)")
-        a = np.asarray(action, dtype=float).reshape(-1)
-        if a.shape != (3,):
-            raise ValueError(f"action = {action!r} must be 3 finite voltages [V]")
-        a1, a2, a3 = a.tolist()
+        if type(action) is np.ndarray and action.dtype == np.float64 and action.size == 3:
+            a1, a2, a3 = action.ravel().tolist()  # the fast path
+        else:
+            shape = "voltages [V], float64, shape (3,)"
+            a1, a2, a3 = real_vector("action", action, 3, shape, finite=False).tolist()
         if not (math.isfinite(a1) and math.isfinite(a2) and math.isfinite(a3)):
             raise ValueError(f"action = {action!r} must be 3 finite voltages [V]")
         u_max = self.nominal.u_max
@@ -433,6 +503,7 @@ class ManutecR3Env(gym.Env[np.ndarray, np.ndarray]):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
 
 
 class ManutecR3MinEnergyEnv(ManutecR3Env):
