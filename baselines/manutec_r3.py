@@ -3,9 +3,9 @@
 - :func:`solve` / :func:`solve_min_time` / :func:`solve_min_energy` / :func:`solve_obstacle`:
   the tasks of :mod:`ocp_envs.plants.manutec_r3.tasks` by the project's
   :class:`~baselines.collocation.DirectCollocation` (Radau, degree 3, Ipopt), on the closed form
-  (``dynamics="closed"``) or on the Pinocchio model (``"pinocchio"``: its RNEA in SX, diagonal
-  armature, i.e. the MuJoCo robot; ``"pinocchio-coupled"``: with the rotor-3 coupling, i.e. the
-  closed form again). The final state is fixed exactly (rest at the target) through the bounds
+  (``dynamics="closed"``) or on the Pinocchio model (``"pinocchio"``: its RNEA in SX; the same
+  rigid-body model as the MuJoCo robot, and the same dynamics as the closed form to rounding).
+  The final state is fixed exactly (rest at the target) through the bounds
   of the last grid state; the free final time of the minimum-time task is a decision variable.
 - :func:`opti_collocation`: the same Radau collocation written plainly with ``casadi.Opti`` (MX)
   — the anchor of the benchmark — whose dynamics are either the closed form or
@@ -55,7 +55,7 @@ from ocp_envs.plants.manutec_r3.tasks import (
     obstacle_task,
 )
 
-DYNAMICS = ("closed", "pinocchio", "pinocchio-coupled")
+DYNAMICS = ("closed", "pinocchio")
 TASKS = ("min_time", "min_energy", "obstacle")
 
 
@@ -65,8 +65,6 @@ def plant(dynamics: str = "closed", prm: ManutecR3Parameters = NOMINAL):
         return manutec_r3_model(prm)
     if dynamics == "pinocchio":
         return pinocchio_plant_model(prm)
-    if dynamics == "pinocchio-coupled":
-        return pinocchio_plant_model(prm, rotor_coupling=True)
     raise ValueError(f"dynamics = {dynamics!r} is not supported; allowed: {', '.join(DYNAMICS)}")
 
 
@@ -940,8 +938,8 @@ robust split is the registry's ``robust_kwargs`` merged on top (a random payload
 
 def _replay_closed_form(env: Any) -> ReplayController:
     """The open-loop optimum of the closed-form model (exact rest at the target, nominal
-    payload) replayed in MuJoCo: the cost of the rotor-3 coupling mismatch, and of the payload
-    draw in the robust split."""
+    payload) replayed in MuJoCo (the same dynamics: it costs only the integrator and, in the
+    robust split, the payload draw)."""
     return make_replay_controller(env, dynamics="closed")
 
 

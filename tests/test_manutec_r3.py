@@ -28,13 +28,13 @@ from ocp_envs.plants.manutec_r3.model import (
     gravity_vector,
     mass_matrix,
 )
-from ocp_envs.plants.manutec_r3.parameters import NOMINAL, START, TARGET
+from ocp_envs.plants.manutec_r3.parameters import NOMINAL, START, TARGET, ManutecR3Parameters
 from ocp_envs.plants.manutec_r3.pinocchio_model import (
     PinocchioDynamics,
     build_pinocchio_model,
-    coupling_matrix,
     mass_and_bias,
     pinocchio_acceleration_function,
+    rnea_sx,
 )
 from ocp_envs.plants.manutec_r3.tasks import (
     COLLISION_POINTS,
@@ -128,25 +128,80 @@ def test_closed_form_coefficients_from_parameters_match_models_md():
             assert np.abs(b - G_ref).max() < 1e-4
 
 
-def test_mujoco_and_pinocchio_agree_and_differ_from_closed_form_by_the_rotor_coupling():
+def rel_err(a, ref):
+    """Largest deviation relative to the largest entry of ``ref``."""
+    a, ref = np.asarray(a, dtype=float), np.asarray(ref, dtype=float)
+    return float(np.abs(a - ref).max() / np.abs(ref).max())
+
+
+def rnea_sx_numeric(prm):
+    """M (column by column) and b = C qd + G of the CasADi SX RNEA over the Pinocchio model."""
+    model = build_pinocchio_model(prm)
+    q, v, z = ca.SX.sym("q", 3), ca.SX.sym("v", 3), ca.SX.zeros(3)
+    cols = [rnea_sx(model, q, z, ca.SX(np.eye(3)[:, j]), gravity=False) for j in range(3)]
+    f = ca.Function("mb", [q, v], [ca.horzcat(*cols), rnea_sx(model, q, v, z)])
+
+    def mb(qn, vn):
+        M, b = f(qn, vn)
+        return np.array(M), np.array(b).ravel()
+
+    return mb
+
+
+def test_rotor_coupling_in_the_rigid_body_numbers():
+    """The parameter table's rigid-body rotor representation: armatures J_m r_i^2 less J_m r3 on
+    joints 2 and 3, J_m r3 more in arm 3's Ixx (x, the axis of joints 2 and 3), in both the
+    compiled MuJoCo model and the Pinocchio model."""
+    jm, (r1, r2, r3) = 1.3e-3, (-105.0, 210.0, 60.0)  # MODELS.md §2
+    expected = [jm * r1**2, jm * r2**2 - jm * r3, jm * r3**2 - jm * r3]
+    np.testing.assert_allclose(NOMINAL.armature, expected, rtol=1e-15)
+    assert NOMINAL.rotor_coupling == pytest.approx(0.078, rel=1e-14)
+    J3 = NOMINAL.body_inertia(3)
+    assert J3[0, 0] == pytest.approx(5.41 + 0.078, rel=1e-15)
+    np.testing.assert_array_equal(J3[1:, 1:], NOMINAL.inertia_matrix(3)[1:, 1:])
+    np.testing.assert_array_equal(NOMINAL.body_inertia(2), NOMINAL.inertia_matrix(2))
+    mj_m, _ = manutec_r3_mujoco()
+    np.testing.assert_allclose(mj_m.dof_armature, expected, rtol=1e-15)
+    # MuJoCo diagonalises fullinertia: its principal moments are those of the table's matrix
+    np.testing.assert_allclose(np.sort(mj_m.body_inertia[3]), np.linalg.eigvalsh(J3), rtol=1e-12)
+    pm = build_pinocchio_model()
+    np.testing.assert_allclose(pm.armature, expected, rtol=1e-15)
+    np.testing.assert_allclose(pm.inertias[3].inertia, J3, rtol=1e-15)
+    # a gear ratio that would need a negative armature is refused
+    with pytest.raises(ValueError, match="must not be negative"):
+        ManutecR3Parameters(gear=(-105.0, 210.0, 0.5))
+
+
+def test_mujoco_pinocchio_and_closed_form_agree_exactly():
+    """M(q) and C(q, qd) qd + G(q) of the closed form (MODELS.md coefficients, checked above),
+    MuJoCo (mj_fullM, qfrc_bias), Pinocchio (crba, rnea at zero acceleration) and the CasADi SX
+    RNEA over the Pinocchio model agree to 1e-12 relative on random states and payloads: the
+    rotor-3 coupling J_m r3 in M23 (8e-4 of the largest entry of M, 1e-3 of M23) is represented
+    exactly."""
     rng = np.random.default_rng(1)
     for m_L in (0.0, 7.5, 15.0):
         prm = NOMINAL.with_payload(m_L)
         mj_m, mj_d = manutec_r3_mujoco(prm)
         pm = build_pinocchio_model(prm)
         pd = pm.createData()
+        sx = rnea_sx_numeric(prm)
+        qm, vm = np.asarray(prm.q_max), np.asarray(prm.qd_max)
         for _ in range(10):
-            q = rng.uniform(-np.asarray(prm.q_max), np.asarray(prm.q_max))
-            v = rng.uniform(-np.asarray(prm.qd_max), np.asarray(prm.qd_max))
-            M_mj, b_mj = mujoco_mass_and_bias(mj_m, mj_d, q, v)
-            M_pin, b_pin = mass_and_bias(pm, pd, q, v)
-            assert np.abs(M_mj - M_pin).max() < 1e-9
-            assert np.abs(b_mj - b_pin).max() < 1e-9
+            q, v = rng.uniform(-qm, qm), rng.uniform(-vm, vm)
             M_cf, b_cf = closed_form_numeric(q, v, m_L)
-            # the closed form = armature model + the constant rotor-3 coupling J_m r3 in M23
-            assert np.abs(M_cf - M_pin - coupling_matrix(prm)).max() < 1e-9
-            assert np.abs(b_cf - b_pin).max() < 1e-9  # a constant coupling adds no C, no G
-    assert coupling_matrix()[1, 2] == pytest.approx(0.078, abs=1e-15)
+            for name, (M, b) in (
+                ("mujoco", mujoco_mass_and_bias(mj_m, mj_d, q, v)),
+                ("pinocchio", mass_and_bias(pm, pd, q, v)),
+                ("rnea_sx", sx(q, v)),
+            ):
+                assert rel_err(M, M_cf) < 1e-12, (name, m_L, rel_err(M, M_cf))
+                assert rel_err(b, b_cf) < 1e-12, (name, m_L, rel_err(b, b_cf))
+            # the gravity part alone (qd = 0) and the velocity part alone (no gravity)
+            _, g_cf = closed_form_numeric(q, np.zeros(3), m_L)
+            _, g_mj = mujoco_mass_and_bias(mj_m, mj_d, q, np.zeros(3))
+            assert rel_err(g_mj, g_cf) < 1e-12
+            c_pin = pin.nonLinearEffects(pm, pd, q, v) - pin.computeGeneralizedGravity(pm, pd, q)
+            assert rel_err(c_pin, b_cf - g_cf) < 1e-12
 
 
 def test_pinocchio_dynamics_for_casadi_sx_and_callback_with_aba_derivatives():
@@ -154,14 +209,13 @@ def test_pinocchio_dynamics_for_casadi_sx_and_callback_with_aba_derivatives():
     pm = build_pinocchio_model()
     pd = pm.createData()
     f_sx = pinocchio_acceleration_function()
-    f_coupled = pinocchio_acceleration_function(rotor_coupling=True)
     f_cf = acceleration_function()
     fc = np.asarray(NOMINAL.Fc)
     for _ in range(10):
         q, v, u = rng.uniform(-2, 2, 3), rng.uniform(-3, 3, 3), rng.uniform(-7.5, 7.5, 3)
         aba = pin.aba(pm, pd, q, v, fc * u)
         assert np.abs(np.array(f_sx(q, v, u)).ravel() - aba).max() < 1e-10
-        assert np.abs(np.array(f_coupled(q, v, u) - f_cf(q, v, u, 0.0))).max() < 1e-10
+        assert rel_err(aba, np.array(f_cf(q, v, u, 0.0)).ravel()) < 1e-12
     # the Callback: values by aba, Jacobian by computeABADerivatives, against the SX Jacobian
     n = 3
     cb = PinocchioDynamics(n=n)
@@ -210,21 +264,20 @@ def test_closed_form_min_time_and_min_energy():
     )
 
 
-def test_pinocchio_model_optima_and_the_rotor_coupling_difference():
-    """On the Pinocchio model (diagonal armature, no J_m r3 coupling) both optima move a little:
-    without the coupling, M23 is 0.078 kg m^2 smaller, the axes 2 and 3 are less coupled and the
-    benchmark motion, which accelerates q2 and q3 in opposite directions, costs slightly more. With
-    the coupling restored the closed-form optima come back exactly."""
+def test_pinocchio_model_optima_equal_the_closed_form_optima():
+    """The Pinocchio model (the MuJoCo robot, rotor-3 coupling in the armatures and arm 3's Ixx)
+    has the closed form's dynamics, so its optima are the closed-form optima (NLP tolerance
+    1e-9)."""
     t_cf = mr.solve_min_time("closed", 100).solution
     t_pin = mr.solve_min_time("pinocchio", 100).solution
     e_cf = mr.solve_min_energy("closed", 100).solution
     e_pin = mr.solve_min_energy("pinocchio", 100).solution
-    e_cpl = mr.solve_min_energy("pinocchio-coupled", 100).solution
-    assert all(s.success for s in (t_cf, t_pin, e_cf, e_pin, e_cpl))
+    assert all(s.success for s in (t_cf, t_pin, e_cf, e_pin))
     assert t_pin.tf == pytest.approx(0.4952, abs=2e-4)
-    assert 0 < t_pin.tf - t_cf.tf < 1e-4  # 2e-5 s
-    assert 0.005 < e_pin.objective - e_cf.objective < 0.03  # 0.0147 V^2 s (0.07 %)
-    assert e_cpl.objective == pytest.approx(e_cf.objective, abs=1e-7)
+    assert t_pin.tf == pytest.approx(t_cf.tf, rel=1e-9)
+    assert e_pin.objective == pytest.approx(20.4058, abs=2e-4)  # MODELS.md [V] at N = 100
+    assert e_pin.objective == pytest.approx(e_cf.objective, rel=1e-9)
+    assert np.abs(e_pin.u - e_cf.u).max() < 1e-6
     # the Pinocchio Callback (pin.aba + computeABADerivatives) in a plain Opti collocation
     # finds the same optimum as the SX RNEA of the Pinocchio model
     cb = mr.opti_collocation("min_energy", 100, "pinocchio-callback")
@@ -236,17 +289,22 @@ def test_pinocchio_model_optima_and_the_rotor_coupling_difference():
 def test_replay_of_the_optimum_in_mujoco():
     env = gym.make(IDS[0])
     env.reset(seed=0)
-    # the optimum of the Pinocchio model (= the MuJoCo robot) on the env's 5 ms grid
-    info, total, steps, worst, term = run_episode(env, mr.make_replay_controller(env, "pinocchio"))
-    assert term and steps == 106
-    assert info["distance"] < 1e-6  # MuJoCo RK4 (2.5 ms) vs Radau collocation
-    assert info["objective"] == pytest.approx(20.4203, abs=2e-3)
+    # the closed-form optimum on the env's 5 ms grid, open loop: MuJoCo has the same dynamics,
+    # so it lands on the target up to the integrator (RK4, 2.5 ms, vs Radau collocation)
+    plan = mr.plan_for_env(env, "closed")
+    assert plan.solution.success
+    info, total, steps, worst, term = run_episode(env, mr.make_replay_controller(env, "closed"))
+    assert term and steps == 106 and info["success"]
+    assert info["distance"] < 1e-7
+    assert info["objective"] == pytest.approx(plan.objective, rel=1e-8)
+    assert info["objective"] == pytest.approx(20.4058, abs=2e-3)  # MODELS.md [V], N = 100
     assert total == pytest.approx(-(info["objective"] + 1e4 * info["distance"] ** 2), abs=1e-9)
     assert worst <= 0
-    # the closed-form optimum, open loop: off by the missing rotor coupling, documented 4e-3 rad
+    # the optimum of the Pinocchio model: the same controls, the same landing
     env.reset(seed=0)
-    info, _, _, worst, _ = run_episode(env, mr.make_replay_controller(env, "closed"))
-    assert 1e-3 < info["distance"] < 1e-2 and info["success"] and worst <= 0
+    info_pin, _, _, worst, _ = run_episode(env, mr.make_replay_controller(env, "pinocchio"))
+    assert info_pin["distance"] < 1e-7 and worst <= 0
+    assert info_pin["objective"] == pytest.approx(info["objective"], rel=1e-9)
 
 
 def test_tracking_controller_meets_the_success_tolerance_with_bounds_respected():

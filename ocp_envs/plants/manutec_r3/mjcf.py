@@ -3,8 +3,11 @@
 Bodies ``arm1`` (joint ``q1`` about z), ``arm2`` (``q2`` about x), ``arm3`` (``q3`` about x, at
 ``(0, 0, L2)`` of arm 2) with the MODELS.md masses, centres of mass and full inertias
 (``fullinertia``; MuJoCo diagonalises them), the payload as a welded point-mass body at
-``(0, 0, L3)`` of arm 3, rotor inertia as joint ``armature = J_m r_i^2`` (so MuJoCo, like
-Pinocchio, lacks the rotor-3 coupling of the closed form; see :mod:`.pinocchio_model`), motor
+``(0, 0, L3)`` of arm 3, the rotors as the joint armatures and the extra ``Ixx`` of arm 3 of the
+parameter table (:attr:`~.parameters.ManutecR3Parameters.armature`,
+:meth:`~.parameters.ManutecR3Parameters.body_inertia`; ``fullinertia`` is ``Ixx Iyy Izz Ixy Ixz
+Iyz`` of the body frame, x the joint axis), which reproduce the closed form's rotor terms, the
+coupling ``J_m r3`` in ``M23`` included, exactly (derivation in :mod:`.parameters`), motor
 actuators with ``gear = Fc_i`` [N m / V] and ``ctrlrange = +-7.5 V``. Geoms are visual only
 (``contype = conaffinity = 0``, inertia not from geoms): contact plays no part; the obstacle is
 a constraint the envs report, not a contact.
@@ -33,6 +36,11 @@ def _v(a) -> str:
     return " ".join(f"{float(x):.17g}" for x in np.ravel(a))
 
 
+def _fullinertia(J: np.ndarray) -> str:
+    """MJCF ``fullinertia``: ``Ixx Iyy Izz Ixy Ixz Iyz`` of a symmetric 3x3 matrix."""
+    return _v([J[0, 0], J[1, 1], J[2, 2], J[0, 1], J[0, 2], J[1, 2]])
+
+
 def manutec_r3_mjcf(
     prm: ManutecR3Parameters = NOMINAL,
     obstacle: Box | None = None,
@@ -40,8 +48,7 @@ def manutec_r3_mjcf(
     timestep: float = TIMESTEP,
 ) -> str:
     """The MJCF string of the robot (``obstacle``: a visual box; ``target``: a marker site)."""
-    j2 = prm.J2
-    j3 = prm.J3
+    j2, j3 = (_fullinertia(prm.body_inertia(k)) for k in (2, 3))
     arm = [float(a) for a in prm.armature]
     stop = [float(q) + STOP_MARGIN for q in prm.q_max]
     payload = (
@@ -91,13 +98,13 @@ def manutec_r3_mjcf(
         <joint name="q2" type="hinge" axis="1 0 0" range="{-stop[1]!r} {stop[1]!r}"
                armature="{arm[1]!r}"/>
         <inertial pos="{_v(prm.c2)}" mass="{prm.m2!r}"
-                  fullinertia="{j2[0]!r} {j2[1]!r} {j2[2]!r} 0 {j2[3]!r} 0"/>
+                  fullinertia="{j2}"/>
         <geom type="capsule" fromto="0 0 0 0 0 {prm.L2!r}" size="0.07" rgba=".9 .6 .1 1"/>
         <body name="arm3" pos="0 0 {prm.L2!r}">
           <joint name="q3" type="hinge" axis="1 0 0" range="{-stop[2]!r} {stop[2]!r}"
                  armature="{arm[2]!r}"/>
           <inertial pos="{_v(prm.c3)}" mass="{prm.m3!r}"
-                    fullinertia="{j3[0]!r} {j3[1]!r} {j3[2]!r} 0 {j3[3]!r} 0"/>
+                    fullinertia="{j3}"/>
           <geom type="capsule" fromto="0 0 0 0 0 {prm.L3!r}" size="0.05" rgba=".85 .85 .85 1"/>
           {payload}
         </body>

@@ -10,8 +10,10 @@ them from the parameter table (:mod:`.parameters`), the kinetic energy of arms 2
 payload and of the rotors; the tests check them against the literal numbers of MODELS.md.
 
 The rotors follow the DFVLR model: ``J_m r_i^2`` on the diagonal and the coupling
-``J_m r_3 = 0.078 kg m^2`` in ``M23`` (rotor 3 rides on arm 2). Rigid-body libraries with a
-diagonal armature (MuJoCo, Pinocchio) lack that coupling; see :mod:`.pinocchio_model`.
+``J_m r_3 = 0.078 kg m^2`` in ``M23`` (rotor 3 rides on arm 2). The rigid-body views (MuJoCo,
+Pinocchio) represent it exactly, without an extra degree of freedom, by joint armatures
+``J_m r_i^2`` less ``J_m r_3`` on joints 2 and 3 and ``J_m r_3`` more in arm 3's ``Ixx`` (the
+derivation is in :mod:`.parameters`), so their ``M``, ``C`` and ``G`` equal these to rounding.
 
 States ``q1..q3`` [rad] and ``qd1..qd3`` [rad/s] carry the joint-angle and joint-speed bounds;
 controls ``u1..u3`` [V] the voltage bound; the payload ``m_L`` [kg] is the model parameter.

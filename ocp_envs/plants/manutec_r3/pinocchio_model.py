@@ -2,7 +2,10 @@
 
 :func:`build_pinocchio_model` builds a ``pin.Model`` programmatically from the parameter table
 (:mod:`.parameters`): three revolute joints (RZ, RX, RX), arm inertias at their centres of mass,
-the payload as a point mass on arm 3, the rotors as a diagonal ``armature = J_m r_i^2``.
+the payload as a point mass on arm 3, the rotors as the joint armatures and arm 3's extra ``Ixx``
+of the parameter table (:attr:`~.parameters.ManutecR3Parameters.armature`,
+:meth:`~.parameters.ManutecR3Parameters.body_inertia`), exactly the rotor terms of the closed
+form, the coupling ``J_m r3`` in ``M23`` included (derivation in :mod:`.parameters`).
 
 Two ways bring this model to the optimisers:
 
@@ -16,11 +19,8 @@ Two ways bring this model to the optimisers:
   the installed ``pin`` wheel). It equals ``pin.aba`` to rounding (tests) and runs in the SX
   transcriptions with exact Hessians.
 
-The difference to the closed form (MODELS.md §2): a diagonal armature has no off-diagonal entry,
-so the Pinocchio (and MuJoCo) mass matrix lacks the rotor-3 coupling ``J_m r_3 = 0.078 kg m^2``
-in ``M23``; everything else (``M``, ``C``, ``G``) agrees to rounding. The coupling is constant, so
-it adds nothing to ``C``. ``rotor_coupling=True`` adds it back (``M + K``, ``K`` constant) and
-reproduces the closed form.
+The Pinocchio model, the MuJoCo MJCF (:mod:`.mjcf`) and the closed form (MODELS.md §2) have the
+same ``M(q)``, ``C(q, qd) qd`` and ``G(q)`` to rounding (tests: 1e-12 relative).
 """
 
 from __future__ import annotations
@@ -48,17 +48,9 @@ def arm1_inertia(prm: ManutecR3Parameters = NOMINAL) -> np.ndarray:
     return np.diag([prm.I1, prm.I1, prm.I1])
 
 
-def coupling_matrix(prm: ManutecR3Parameters = NOMINAL) -> np.ndarray:
-    """The constant ``K`` [kg m^2] with ``M_closed_form = M_armature + K``: ``J_m r_3`` at
-    (2, 3) and (3, 2) (rotor 3 on arm 2)."""
-    K = np.zeros((3, 3))
-    K[1, 2] = K[2, 1] = prm.rotor_coupling
-    return K
-
-
 def build_pinocchio_model(prm: ManutecR3Parameters = NOMINAL) -> pin.Model:
-    """The robot as a ``pin.Model`` (gravity ``-9.81 z``, armature ``J_m r^2``, payload
-    ``prm.payload`` on arm 3)."""
+    """The robot as a ``pin.Model`` (gravity ``-9.81 z``, the armatures and body inertias of the
+    parameter table, payload ``prm.payload`` on arm 3)."""
     model = pin.Model()
     model.name = "manutec_r3"
     model.gravity.linear = np.array([0.0, 0.0, -prm.gravity])
@@ -69,13 +61,13 @@ def build_pinocchio_model(prm: ManutecR3Parameters = NOMINAL) -> pin.Model:
     j2 = model.addJoint(j1, pin.JointModelRX(), pin.SE3.Identity(), "q2")
     model.appendBodyToJoint(
         j2,
-        pin.Inertia(prm.m2, np.asarray(prm.c2, dtype=float), prm.inertia_matrix(2)),
+        pin.Inertia(prm.m2, np.asarray(prm.c2, dtype=float), prm.body_inertia(2)),
         pin.SE3.Identity(),
     )
     j3 = model.addJoint(
         j2, pin.JointModelRX(), pin.SE3(np.eye(3), np.array([0.0, 0.0, prm.L2])), "q3"
     )
-    arm3 = pin.Inertia(prm.m3, np.asarray(prm.c3, dtype=float), prm.inertia_matrix(3))
+    arm3 = pin.Inertia(prm.m3, np.asarray(prm.c3, dtype=float), prm.body_inertia(3))
     if prm.payload > 0:
         arm3 = arm3 + pin.Inertia(prm.payload, np.array([0.0, 0.0, prm.L3]), np.zeros((3, 3)))
     model.appendBodyToJoint(j3, arm3, pin.SE3.Identity())
@@ -277,11 +269,8 @@ def rnea_sx(model: pin.Model, q: ca.SX, v: ca.SX, a: ca.SX, gravity: bool = True
     return ca.vertcat(*tau)
 
 
-def pinocchio_acceleration_function(
-    prm: ManutecR3Parameters = NOMINAL, rotor_coupling: bool = False
-) -> ca.Function:
-    """``qdd(q, qd, u)`` [rad/s^2] of the Pinocchio model (SX RNEA, ``M`` column by column);
-    with ``rotor_coupling`` the constant rotor-3 coupling is added to ``M``."""
+def pinocchio_acceleration_function(prm: ManutecR3Parameters = NOMINAL) -> ca.Function:
+    """``qdd(q, qd, u)`` [rad/s^2] of the Pinocchio model (SX RNEA, ``M`` column by column)."""
     model = build_pinocchio_model(prm)
     q, qd, u = ca.SX.sym("q", 3), ca.SX.sym("qd", 3), ca.SX.sym("u", 3)
     zero = ca.SX.zeros(3)
@@ -289,28 +278,23 @@ def pinocchio_acceleration_function(
     cols = [rnea_sx(model, q, zero, ca.SX(np.eye(3)[:, j]), gravity=False) for j in range(3)]
     M = ca.horzcat(*cols)
     M = 0.5 * (M + M.T)
-    if rotor_coupling:
-        M = M + ca.SX(coupling_matrix(prm))
     qdd = ca.solve(M, ca.DM(prm.Fc) * u - b)
     return ca.Function("pin_qdd", [q, qd, u], [qdd], ["q", "qd", "u"], ["qdd"])
 
 
-def pinocchio_plant_model(
-    prm: ManutecR3Parameters = NOMINAL, rotor_coupling: bool = False
-) -> PlantModel:
+def pinocchio_plant_model(prm: ManutecR3Parameters = NOMINAL) -> PlantModel:
     """The Pinocchio model as a PlantModel (same variables as the closed form). The payload is
     built into the model (``prm.payload``); the parameter ``m_L`` only records it and must keep
     that value."""
-    qdd_fun = pinocchio_acceleration_function(prm, rotor_coupling)
+    qdd_fun = pinocchio_acceleration_function(prm)
     rhs = second_order_rhs(lambda q, qd, u, p: qdd_fun(q, qd, u))
 
     from ocp_envs.plants.manutec_r3.model import manutec_r3_model
 
     base = manutec_r3_model(prm)
     return PlantModel(
-        name="manutec_r3_pinocchio" + ("_coupled" if rotor_coupling else ""),
-        description="Manutec r3 from the Pinocchio model (diagonal armature"
-        + (", rotor-3 coupling added)" if rotor_coupling else ")"),
+        name="manutec_r3_pinocchio",
+        description="Manutec r3 from the Pinocchio model (rigid bodies, rotors as armature)",
         states=state_variables(prm),
         controls=base.controls,
         parameters=(
