@@ -100,18 +100,25 @@ def budget_note(budget: str, env_ids: Sequence[str]) -> str:
 
     key = "n_timesteps" if budget == "full" else "quick_n_timesteps"
     folder = Path(__file__).resolve().parent.parent / "baselines" / "rl" / "hyperparams"
+    quick_path = folder / "quick.yml"  # the quick budgets, {algo: {entry: steps}}
+    quick = (yaml.safe_load(quick_path.read_text()) or {}) if quick_path.is_file() else {}
     parts = []
     for algo in ("ppo", "sac", "td3"):
         path = folder / f"{algo}.yml"
         if not path.is_file():
             continue
         data = yaml.safe_load(path.read_text()) or {}
+        for name, steps in (quick.get(algo) or {}).items():
+            if isinstance(data.get(name), dict):
+                data[name] = {**data[name], "quick_n_timesteps": steps}
         for env_id in env_ids:
             hp = data.get(env_id) or data.get("default") or {}
             part = f"{algo.upper()} {int(float(hp[key])):,} env steps" if key in hp else None
             if part and part not in parts:
                 parts.append(part)
     where = f"`{key}` of baselines/rl/hyperparams/*.yml"
+    if budget != "full":
+        where = "baselines/rl/hyperparams/quick.yml"
     return f"{budget} ({', '.join(parts)} per training seed, 3 seeds; {where})"
 
 

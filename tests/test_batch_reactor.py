@@ -162,7 +162,7 @@ def test_step_after_end_raises(env):
         ({"measurement_noise": -0.1}, r"measurement_noise = -0.1 is outside .*\[0, 1\]"),
         ({"parameter_perturbation": 1.0}, r"parameter_perturbation = 1.0 .*\[0, 1\)"),
         ({"initial_state_std": math.nan}, r"initial_state_std = nan is outside"),
-        ({"render_mode": "human"}, r"render_mode = 'human' is not supported"),
+        ({"render_mode": "ansi"}, r"render_mode = 'ansi' is not supported"),
     ],
 )
 def test_bad_constructor_arguments(kwargs, message):

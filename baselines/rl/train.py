@@ -6,7 +6,8 @@ Keys of an entry that are not arguments of the algorithm:
 
 - ``n_timesteps``: the full leaderboard's budget, in env steps (control steps, all ``n_envs``
   copies together);
-- ``quick_n_timesteps``: the quick leaderboard's budget (ours; rl-zoo3 has no such key);
+- ``quick_n_timesteps``: the quick leaderboard's budget, read from ``hyperparams/quick.yml``
+  (kept out of ``<algo>.yml`` so that those load in rl-zoo3 as they are) into the entry;
 - ``policy``: the SB3 policy, ``'MlpPolicy'``;
 - ``n_envs``: parallel copies of the env in the ``DummyVecEnv`` (default 1);
 - ``normalize``: ``true``/``false`` or a dict (or its string) of ``VecNormalize`` arguments;
@@ -74,6 +75,8 @@ BUDGETS: tuple[str, ...] = ("full", "quick")
 """``full``: the entry's ``n_timesteps``; ``quick``: its ``quick_n_timesteps``."""
 
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
+QUICK_FILE = HYPERPARAMS_DIR / "quick.yml"
+"""The quick budgets: ``{algo: {entry name: env steps}}`` (the full one is ``n_timesteps``)."""
 DEFAULT_ENTRY = "default"
 """The entry of a hyperparameter file used for an env that has none of its own."""
 
@@ -124,7 +127,10 @@ def hyperparams_file(algo: str) -> Path:
 
 
 def _read_file(algo: str) -> tuple[dict[str, Any], str]:
-    path = hyperparams_file(algo)
+    return _read_yaml(hyperparams_file(algo))
+
+
+def _read_yaml(path: Path) -> tuple[dict[str, Any], str]:
     text = path.read_text(encoding="utf-8")
     data = yaml.safe_load(text)
     if not isinstance(data, dict):
@@ -156,11 +162,19 @@ def _entry(algo: str, env_id: str) -> tuple[dict[str, Any], dict[str, str]]:
         "version": version,
         "entry": name,
     }
-    return dict(entry), source
+    entry = dict(entry)
+    quick, quick_version = _read_yaml(QUICK_FILE)
+    steps = (quick.get(algo) or {}).get(name)
+    if steps is not None:
+        entry["quick_n_timesteps"] = steps
+        source["quick_file"] = f"baselines/rl/hyperparams/{QUICK_FILE.name}"
+        source["quick_version"] = quick_version
+    return entry, source
 
 
 def load_hyperparams(algo: str, env_id: str) -> dict[str, Any]:
-    """The hyperparameters of ``algo`` for ``env_id``, as written in ``hyperparams/<algo>.yml``.
+    """The hyperparameters of ``algo`` for ``env_id``, as written in ``hyperparams/<algo>.yml``,
+    with the entry's quick budget from ``hyperparams/quick.yml`` as ``quick_n_timesteps``.
 
     An env without its own entry gets the file's ``default`` entry, as long as ``env_id`` is a
     registered Gymnasium env (``config.json`` of a run records which entry was used).

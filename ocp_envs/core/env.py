@@ -28,8 +28,10 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 
+from ocp_envs.core.copying import Copyable
 from ocp_envs.core.fastfun import FastFunction
 from ocp_envs.core.model import ParameterSet
+from ocp_envs.core.render import EpisodePlot
 from ocp_envs.core.simulator import Simulator, default_simulator
 from ocp_envs.core.task import Problem
 from ocp_envs.core.validation import check_options, check_parameter_options, real_vector
@@ -55,7 +57,7 @@ class SimulationError(RuntimeError):
     """The simulated plant left the domain where the model is valid (a non-finite state)."""
 
 
-class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
+class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
     """A finite-horizon optimal-control task as a Gymnasium env.
 
     Observation: the model outputs (with the task's measurement noise, clipped to the sensor range
@@ -64,9 +66,19 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
     task objective over the step (``sign`` = +1 when maximised, -1 when minimised). The episode
     terminates after ``n_steps`` steps: the horizon is part of the problem and ``t`` is in the
     observation, so that end is terminal, not a truncation.
+
+    ``render_mode="rgb_array"``: :meth:`render` returns a plot of the episode so far (states with
+    the task's references, controls, against time; :mod:`ocp_envs.core.render`). Only such an env
+    records the episode; without a render mode the step is the plain one.
+
+    ``copy.deepcopy(env)`` and ``pickle`` work (:mod:`ocp_envs.core.copying`): a copy shares the
+    problem and the simulator, an unpickled env rebuilds them with the constructor; both continue
+    bit-identically to the original (random streams and signals included).
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": [], "render_fps": 10}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
+    _shared_attributes: ClassVar[frozenset[str]] = frozenset({"problem", "simulator"})
+    _dropped_attributes: ClassVar[frozenset[str]] = frozenset({"_plot"})
 
     def __init__(
         self,
@@ -149,6 +161,9 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
         self._signal = None
         self._needs_reset = True
         self._noise_rng: np.random.Generator | None = None
+        self._plot: EpisodePlot | None = None
+        if render_mode is not None:
+            self._start_recording()
 
     # ---- construction helpers -------------------------------------------------------------------
     def _observation_expr(self, y, t, noise):
@@ -339,6 +354,63 @@ class OCPEnv(gym.Env[np.ndarray, np.ndarray]):
             "action_violation": violation,
         }
         return self._out_obs.copy(), self._sign * d, terminated, False, info
+
+    # ---- rendering -------------------------------------------------------------------------------
+    def _start_recording(self) -> None:
+        """Record every episode for :meth:`render`: the recording versions of ``reset`` and
+        ``step`` replace them on this instance only, so that an env without a render mode runs
+        the plain ones."""
+        n, pr = self._n_steps, self.problem
+        self._hist_t = np.full(n + 1, math.nan)
+        self._hist_x = np.full((n + 1, pr.model.nx), math.nan)
+        self._hist_u = np.full((n, pr.model.nu), math.nan)
+        self._hist_r = np.full((n + 1, pr.nr), math.nan)
+        self._hist_n = 0
+        self.reset = self._recording_reset
+        self.step = self._recording_step
+
+    def _record(self) -> None:
+        k = self._k
+        self._hist_t[k] = self.time
+        self._hist_x[k] = self._in_x
+        self._hist_r[k] = self._in_r0
+        if k:
+            self._hist_u[k - 1] = self._in_u
+        self._hist_n = k + 1
+
+    def _recording_reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        out = type(self).reset(self, seed=seed, options=options)
+        self._record()
+        return out
+
+    def _recording_step(
+        self, action: np.ndarray
+    ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        out = type(self).step(self, action)
+        self._record()
+        return out
+
+    def render(self) -> np.ndarray | None:
+        """The episode so far as a ``uint8`` RGB array of shape ``(480, 640, 3)``: one panel
+        per state (the task's reference dashed on the state it tracks) and per control, against
+        time over the horizon. ``None`` (with a warning) without ``render_mode="rgb_array"``."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without render_mode='rgb_array'")
+            return None
+        if self._plot is None:
+            m, task = self.problem.model, self.problem.task
+            self._plot = EpisodePlot(
+                m.name, m.states, m.controls, task.references, task.horizon, m.time_unit
+            )
+        n = self._hist_n
+        return self._plot.frame(
+            self._hist_t[:n], self._hist_x[:n], self._hist_u[: max(n - 1, 0)], self._hist_r[:n]
+        )
+
+    def close(self) -> None:
+        self._plot = None
 
     # ---- helpers -----------------------------------------------------------------------------
     def _constraint_dict(self, g_path: np.ndarray, g_term: np.ndarray) -> dict[str, float]:

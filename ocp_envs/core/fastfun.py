@@ -20,6 +20,10 @@ class FastFunction:
 
     ``outputs`` are reused between calls: copy what must outlive the next call. A caller on a hot
     path may write into ``inputs`` itself (only what changed) and call :meth:`evaluate`.
+
+    ``copy.deepcopy`` and ``pickle`` work: the Function (CasADi serialises it) and the arrays are
+    copied, and the buffer is bound again to the copied arrays (an object that shares an array
+    with ``inputs`` or ``outputs`` shares the copy when copied together with the function).
     """
 
     __slots__ = ("_buffer", "_trigger", "function", "inputs", "outputs")
@@ -37,15 +41,28 @@ class FastFunction:
         for i in range(self.function.n_in()):
             if not self.function.sparsity_in(i).is_dense():
                 raise ValueError(f"input {self.function.name_in(i)!r} must be dense")
-        self._buffer, self._trigger = self.function.buffer()
         self.inputs = [np.zeros(self.function.nnz_in(i)) for i in range(self.function.n_in())]
         self.outputs = [np.zeros(self.function.nnz_out(i)) for i in range(self.function.n_out())]
+        self._bind()
+
+    def _bind(self) -> None:
+        """Bind ``inputs`` and ``outputs`` to a new buffer of ``function``."""
+        self._buffer, self._trigger = self.function.buffer()
         for i, a in enumerate(self.inputs):
             if a.size:
                 self._buffer.set_arg(i, memoryview(a))
         for i, a in enumerate(self.outputs):
             if a.size:
                 self._buffer.set_res(i, memoryview(a))
+
+    def __getstate__(self) -> dict[str, object]:
+        return {"function": self.function, "inputs": self.inputs, "outputs": self.outputs}
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        self.function = state["function"]
+        self.inputs = state["inputs"]
+        self.outputs = state["outputs"]
+        self._bind()
 
     def __call__(self, *args: Sequence[float] | np.ndarray | float) -> list[np.ndarray]:
         for dst, src in zip(self.inputs, args, strict=True):

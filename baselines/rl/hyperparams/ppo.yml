@@ -2,9 +2,9 @@
 # version: 1 (2026-12-13)
 #
 # Budget: n_timesteps is the full leaderboard's training budget per seed, in env steps (control
-# steps, summed over the n_envs copies); quick_n_timesteps (ours, not rl-zoo3's) is the quick
-# leaderboard's, sized to finish in about a minute on 2 CPU cores. Changing any value here
-# changes the leaderboard: bump the version line and say why.
+# steps, summed over the n_envs copies); the quick leaderboard's is in quick.yml (so that this
+# file loads in rl-zoo3 as it is). Changing any value here changes the leaderboard: bump the
+# version line and say why.
 #
 # BatchReactor-v0: 20 steps per episode, reward = increase of x2, return = J in [0, 0.5733]. The
 # return must equal the objective, so gamma is close to 1 (0.999: the last reward of an episode
@@ -12,7 +12,6 @@
 # (observations only: the reward stays the objective's increment).
 ocp_envs/BatchReactor-v0:
   n_timesteps: !!float 2e5
-  quick_n_timesteps: 20000
   policy: 'MlpPolicy'
   n_envs: 4
   normalize: true
@@ -30,7 +29,6 @@ ocp_envs/BatchReactor-v0:
 # For envs without an entry of their own: SB3's defaults for continuous control, gamma near 1.
 default:
   n_timesteps: !!float 2e5
-  quick_n_timesteps: 20000
   policy: 'MlpPolicy'
   n_envs: 4
   normalize: true

@@ -2,16 +2,14 @@
 # version: 1 (2026-12-13)
 #
 # Budget: n_timesteps is the full leaderboard's training budget per seed, in env steps (control
-# steps); quick_n_timesteps (ours, not rl-zoo3's) is the quick leaderboard's, sized to finish in
-# about a minute on 2 CPU cores. Changing any value here changes the leaderboard: bump the
-# version line and say why.
+# steps); the quick leaderboard's is in quick.yml (so that this file loads in rl-zoo3 as it is).
+# Changing any value here changes the leaderboard: bump the version line and say why.
 #
 # BatchReactor-v0: 20 steps per episode, reward = increase of x2, return = J in [0, 0.5733];
 # gamma close to 1 so that the return is the objective. Actions are rescaled to [-1, 1], so
 # noise_std is relative to half the action range (0.1 -> 0.25 in units of u).
 ocp_envs/BatchReactor-v0:
   n_timesteps: !!float 1e5
-  quick_n_timesteps: 5000
   policy: 'MlpPolicy'
   normalize: false
   learning_rate: !!float 1e-3
@@ -29,7 +27,6 @@ ocp_envs/BatchReactor-v0:
 # For envs without an entry of their own: rl-zoo3's usual TD3 set-up, gamma near 1.
 default:
   n_timesteps: !!float 1e5
-  quick_n_timesteps: 5000
   policy: 'MlpPolicy'
   normalize: false
   learning_rate: !!float 1e-3

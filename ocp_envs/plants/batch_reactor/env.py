@@ -79,6 +79,7 @@ class BatchReactorEnv(OCPEnv):
     | ``measurement_noise`` | 0 | [0, 1] | std of the measurement noise on ``x1``, ``x2`` |
     | ``parameter_perturbation`` | 0 | [0, 1) | relative half-width of the ``p`` perturbation |
     | ``initial_state_std`` | 0 | [0, 1] | std of the Gaussian spread of ``x(0)`` |
+    | ``render_mode`` | None | None, ``"rgb_array"`` | plot of the episode: ``x1``, ``x2``, ``u`` |
 
     ## Reference values
     For the nominal parameters (MODELS.md §1, [V]: shooting with the closed form):

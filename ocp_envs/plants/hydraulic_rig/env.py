@@ -77,12 +77,19 @@ _COMMON_DOC = """
 
 class HydraulicRigEnv(OCPEnv):
     """A tracking task on the rig; adds the reference preview to the observation (generic
-    :class:`~ocp_envs.core.env.OCPEnv` otherwise)."""
+    :class:`~ocp_envs.core.env.OCPEnv` otherwise: its ``render_mode="rgb_array"`` frames show
+    the table position ``y`` with the reference ``y_ref`` dashed on it)."""
 
-    def __init__(self, problem: Problem, preview_steps: int, substeps: int = 4):
+    def __init__(
+        self,
+        problem: Problem,
+        preview_steps: int,
+        substeps: int = 4,
+        render_mode: str | None = None,
+    ):
         self.preview_steps = check_int("preview_steps", preview_steps, 0, 1000)
         sim = ProjectedRK4Simulator(problem.model, problem.dt, substeps)
-        super().__init__(problem, sim)
+        super().__init__(problem, sim, render_mode=render_mode)
         base = self.observation_space
         n = self.preview_steps + 1
         self.observation_space = gym.spaces.Box(
@@ -178,6 +185,7 @@ class HydraulicRigSineEnv(HydraulicRigEnv):
     | ``measurement_noise`` | 0 | [0, 100] | multiple of the nominal sensor noise |
     | ``parameter_perturbation`` | 0 | [0, 0.5] | relative half-width of the perturbation |
     | ``substeps`` | 4 | integer 1 ... 100 | RK4 substeps per 1 ms step |
+    | ``render_mode`` | None | None, ``"rgb_array"`` | plot of the episode (``y``, ``y_ref``, ...) |
 
     ## Reference values
     MODELS.md §4 [V], reproduced by ``tests/test_hydraulic_rig.py``: the proportional loop
@@ -209,9 +217,8 @@ class HydraulicRigSineEnv(HydraulicRigEnv):
         )
         model = hydraulic_rig_model()
         task = sine_task(model, amplitude, frequency, duration, preview_steps, noise, pert)
-        if render_mode is not None:
-            raise ValueError(f"render_mode = {render_mode!r} is not supported; allowed: None")
-        super().__init__(Problem(model, task, model.default_parameters()), preview_steps, substeps)
+        problem = Problem(model, task, model.default_parameters())
+        super().__init__(problem, preview_steps, substeps, render_mode=render_mode)
 
 
 class HydraulicRigSeismicEnv(HydraulicRigEnv):
@@ -252,6 +259,7 @@ class HydraulicRigSeismicEnv(HydraulicRigEnv):
     | ``parameter_perturbation`` | 0 | [0, 0.5] | relative half-width of the perturbation |
     | ``specimen`` | True | bool | mount the Bouc-Wen specimen |
     | ``substeps`` | 4 | integer 1 ... 100 | RK4 substeps per 1 ms step |
+    | ``render_mode`` | None | None, ``"rgb_array"`` | plot of the episode (``y``, ``y_ref``, ...) |
 
     ## Reference values
     No published value; the per-episode optima and the scores of the controllers of
@@ -286,8 +294,7 @@ class HydraulicRigSeismicEnv(HydraulicRigEnv):
             record = check_int("record", record, 0, len(EVALUATION_RECORDS) - 1)
         if not isinstance(specimen, bool | np.bool_):
             raise ValueError(f"specimen = {specimen!r} must be True or False")
-        if render_mode is not None:
-            raise ValueError(f"render_mode = {render_mode!r} is not supported; allowed: None")
         model = hydraulic_rig_model(specimen=bool(specimen))
         task = seismic_task(model, duration, peak_d, peak_v, record, preview_steps, noise, pert)
-        super().__init__(Problem(model, task, model.default_parameters()), preview_steps, substeps)
+        problem = Problem(model, task, model.default_parameters())
+        super().__init__(problem, preview_steps, substeps, render_mode=render_mode)

@@ -13,6 +13,7 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 
+from ocp_envs.core.copying import Copyable
 from ocp_envs.core.task import Problem
 from ocp_envs.core.validation import (
     check_int,
@@ -88,7 +89,7 @@ def _check_box(box: object) -> Box:
     return Box(tuple(center.tolist()), tuple(half.tolist()))
 
 
-class ManutecR3Env(gym.Env[np.ndarray, np.ndarray]):
+class ManutecR3Env(Copyable, gym.Env[np.ndarray, np.ndarray]):
     """The Manutec r3 industrial robot (three main axes) driven by its motor voltages.
 
     ## Description
@@ -200,6 +201,11 @@ class ManutecR3Env(gym.Env[np.ndarray, np.ndarray]):
         "render_modes": ["rgb_array"],
         "render_fps": round(1 / CONTROL_INTERVAL),
     }
+    # copy.deepcopy and pickle (ocp_envs.core.copying): the problem, the CasADi model and the
+    # mujoco module are shared by a copy and rebuilt by unpickling; MjModel and MjData are copied
+    # (MuJoCo pickles them); the renderer is recreated on the copy's first render().
+    _shared_attributes: ClassVar[frozenset[str]] = frozenset({"problem", "_model", "_mujoco"})
+    _dropped_attributes: ClassVar[frozenset[str]] = frozenset({"_renderer"})
     kind: str = "min_energy"
 
     def __init__(
@@ -504,6 +510,13 @@ class ManutecR3Env(gym.Env[np.ndarray, np.ndarray]):
             self._renderer.close()
             self._renderer = None
 
+    def _restore(self, rebuilt: bool) -> None:
+        # a copied MjData holds a copy of the model of its own: copy it into data of _mj_model
+        data = self._mujoco.MjData(self._mj_model)
+        self._mujoco.mj_copyData(data, self._mj_model, self._mj_data)
+        self._mj_data = data
+        if rebuilt and self.kind == "reach":  # the problem of the episode's start and target
+            self.problem = self._make_problem(self.nominal.payload)
 
 
 class ManutecR3MinEnergyEnv(ManutecR3Env):
