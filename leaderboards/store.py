@@ -4,11 +4,21 @@ An embedded SQLite file by default (``results.sqlite`` in the working directory)
 SQLAlchemy URL (``postgresql://...``) for a shared server. A sweep writes each job's rows, its
 learning curve and its sample trajectory in one transaction together with the job's completion
 mark, so a run killed at any point loses nothing already written, and ``--resume`` skips exactly
-the jobs that are marked done.
+the jobs that are marked done. The sweep's defining arguments (budget, evaluation seeds, envs,
+entries) are kept in ``meta``: a ``--resume`` with other ones is refused instead of mixing two
+seed sets in one table.
+
+Several sweeps may share one SQLite file (WAL mode, ``BEGIN IMMEDIATE`` write transactions, a
+busy timeout): a job that the other sweep has finished is not written twice. An SQLite file in
+WAL mode has ``-wal`` and ``-shm`` files beside it while it is open (and after a killed run,
+until the next open): copy the three together, or open and close it first.
 
 Tables: ``meta`` (schema version, who made the file), ``jobs``, ``episodes``, ``curves``,
 ``trajectories``, ``refs`` (certified optima). A file that is not SQLite, or a database without
-this project's ``meta`` row, is refused with a clear error instead of being written over.
+this project's ``meta`` row, is refused with a clear error instead of being written over; so is
+a damaged file (SQLite's ``quick_check`` at open), a read-only one (at the sweep's start, before
+anything is computed) and one locked for longer than the busy timeout: every database error is
+a :class:`StoreError` that names the file and what was being done.
 """
 
 from __future__ import annotations
@@ -16,12 +26,13 @@ from __future__ import annotations
 import csv
 import json
 import platform
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import sqlalchemy as sa
-from sqlalchemy.exc import DatabaseError, OperationalError
+from sqlalchemy.exc import DBAPIError, IntegrityError, OperationalError
 
 SCHEMA_VERSION = 1
 MAGIC = "ocp-envs results"
@@ -113,7 +124,13 @@ DETERMINISTIC = (
 
 
 class StoreError(ValueError):
-    """The results file cannot be used (corrupt, foreign, or of another schema)."""
+    """The results store cannot be used as asked: the file is corrupt, foreign, of another
+    schema, read-only or locked, or it holds a sweep with other arguments."""
+
+
+BUSY_TIMEOUT_S = 60.0  # how long a writer waits for another process's transaction
+EXPORT_SUFFIXES = (".csv", ".json")
+SWEEP_LABELS = {"budget": "budget", "seeds": "episodes", "envs": "envs", "entries": "entries"}
 
 
 def default_url(path: str | Path = "results.sqlite") -> str:
@@ -126,38 +143,136 @@ def machine() -> str:
     )
 
 
-class ResultsStore:
-    """Open (creating if needed) a results database by path or SQLAlchemy URL."""
+def check_export_path(path: str | Path) -> Path:
+    """``path`` as an export target, or a ValueError (the suffix, a missing folder)."""
+    path = Path(path)
+    if path.suffix not in EXPORT_SUFFIXES:
+        raise ValueError(f"export path {str(path)!r} must end in {' or '.join(EXPORT_SUFFIXES)}")
+    if not path.parent.is_dir():
+        raise ValueError(f"export path {str(path)!r}: folder {str(path.parent)!r} does not exist")
+    return path
 
-    def __init__(self, url_or_path: str | Path = "results.sqlite"):
+
+def _describe(key: str, value: Any) -> str:
+    if value is None:
+        return "all"
+    if key == "seeds" and isinstance(value, list):
+        ints = [int(v) for v in value]
+        if len(ints) > 3 and ints == list(range(ints[0], ints[0] + len(ints))):
+            seeds = f"{ints[0]}..{ints[-1]}"
+        else:
+            seeds = ", ".join(map(str, ints))
+        return f"{len(ints)} (seeds {seeds})"
+    if isinstance(value, list):
+        return ", ".join(map(str, value)) or "none"
+    return repr(value) if isinstance(value, str) else str(value)
+
+
+class ResultsStore:
+    """Open (creating if needed) a results database by path or SQLAlchemy URL.
+
+    An SQLite file is put in WAL mode and every writer waits up to ``busy_timeout`` seconds
+    for another's transaction, so several sweeps may share one file (on a local disk). Every
+    database error comes out as a :class:`StoreError` that says what is wrong with the file.
+    """
+
+    def __init__(
+        self, url_or_path: str | Path = "results.sqlite", busy_timeout: float = BUSY_TIMEOUT_S
+    ):
         url = str(url_or_path)
+        self.where = url
         if "://" not in url:
             path = Path(url)
-            if path.exists() and path.is_file() and path.stat().st_size > 0:
-                with path.open("rb") as fh:
-                    if fh.read(16) != b"SQLite format 3\x00":
+            self.where = str(path)
+            try:
+                if path.is_file() and path.stat().st_size > 0:
+                    with path.open("rb") as fh:
+                        head = fh.read(16)
+                    # shorter: another process is creating it right now; SQLite will tell
+                    if len(head) == 16 and head != b"SQLite format 3\x00":
                         raise StoreError(
                             f"{path} is not a results database (not an SQLite file); "
                             "give another --db path or remove it"
                         )
+            except OSError as exc:
+                raise StoreError(f"{path} cannot be read ({exc.strerror})") from exc
             url = default_url(path)
         self.url = url
-        self.engine = sa.create_engine(url)
-        try:
+        self.busy_timeout = float(busy_timeout)
+        self._sqlite = sa.engine.make_url(url).get_backend_name() == "sqlite"
+        kw: dict[str, Any] = {}
+        if self._sqlite:
+            kw["connect_args"] = {"timeout": self.busy_timeout}
+        self.engine = sa.create_engine(url, **kw)
+        with self._guard("open it"):
             self._init_schema()
-        except (DatabaseError, OperationalError) as exc:
-            raise StoreError(f"{url}: cannot be read as a results database ({exc.orig})") from None
+
+    def close(self) -> None:
+        """Close the pooled connections (SQLite then folds its ``-wal`` file back in)."""
+        self.engine.dispose()
+
+    # ---- errors and transactions ----------------------------------------------------------
+    def _error(self, exc: BaseException, action: str) -> StoreError:
+        orig = getattr(exc, "orig", None) or exc
+        text = str(orig)
+        low = text.lower()
+        if "readonly" in low or "read-only" in low:
+            return StoreError(
+                f"{self.where} is read-only ({text}): cannot {action}; make the file and its "
+                "folder writable, or give another --db path"
+            )
+        if "malformed" in low or "not a database" in low or "corrupt" in low:
+            return StoreError(
+                f"{self.where} is damaged ({text}): cannot {action}. It was left as it is: "
+                "restore it from a copy, or give another --db path"
+            )
+        if "locked" in low or "busy" in low:
+            return StoreError(
+                f"{self.where} stayed locked by another process for more than "
+                f"{self.busy_timeout:g} s: cannot {action}; run again when that one is done"
+            )
+        if "unable to open" in low:
+            return StoreError(
+                f"{self.where} cannot be opened ({text}): does its folder exist, and may this "
+                "user write there?"
+            )
+        return StoreError(f"{self.where}: cannot {action} ({type(orig).__name__}: {text})")
+
+    @contextmanager
+    def _guard(self, action: str) -> Iterator[None]:
+        """Database errors as a StoreError naming ``action``."""
+        try:
+            yield
+        except DBAPIError as exc:
+            raise self._error(exc, action) from exc
+
+    @contextmanager
+    def _transaction(self) -> Iterator[sa.Connection]:
+        """One write transaction; on SQLite it takes the write lock at once (``BEGIN
+        IMMEDIATE``), so a read in it sees the latest commit and the writes cannot deadlock."""
+        with self.engine.connect() as con:
+            if self._sqlite:
+                con.exec_driver_sql("BEGIN IMMEDIATE")
+            yield con
+            con.commit()
 
     def _init_schema(self) -> None:
+        if self._sqlite:
+            self._prepare_sqlite()
         insp = sa.inspect(self.engine)
         tables = set(insp.get_table_names())
-        if tables and "meta" not in tables:
-            raise StoreError(
-                f"{self.url} holds tables {sorted(tables)} but no ocp-envs 'meta' table: "
-                "a foreign database; give another --db path"
-            )
-        metadata.create_all(self.engine)
-        with self.engine.begin() as con:
+        self._refuse_foreign(tables)
+        if tables >= set(metadata.tables):
+            with self.engine.connect() as con:
+                rows = dict(con.execute(sa.select(meta_t.c.key, meta_t.c.value)).all())
+            if rows:
+                self._check_meta(rows)
+                return
+        # new (or half-created): create it under the write lock, after looking again, since
+        # another process may be creating the same file right now
+        with self._transaction() as con:
+            self._refuse_foreign(set(sa.inspect(con).get_table_names()))
+            metadata.create_all(con)
             rows = dict(con.execute(sa.select(meta_t.c.key, meta_t.c.value)).all())
             if not rows:
                 con.execute(
@@ -167,18 +282,112 @@ class ResultsStore:
                         {"key": "schema_version", "value": str(SCHEMA_VERSION)},
                     ],
                 )
-            elif rows.get("magic") != MAGIC:
-                raise StoreError(f"{self.url} is not an ocp-envs results database")
-            elif rows.get("schema_version") != str(SCHEMA_VERSION):
+            else:
+                self._check_meta(rows)
+
+    def _prepare_sqlite(self) -> None:
+        database = sa.engine.make_url(self.url).database or ""
+        in_memory = database in ("", ":memory:") or "mode=memory" in self.url
+        with self.engine.connect() as con:
+            if not in_memory and Path(database).is_file() and Path(database).stat().st_size:
+                rows = [r[0] for r in con.exec_driver_sql("PRAGMA quick_check(3)").all()]
+                if rows != ["ok"]:
+                    lines = [ln for r in rows for ln in str(r).splitlines()]
+                    problems = [ln for ln in lines if not ln.startswith("***")][:2]
+                    raise StoreError(
+                        f"{self.where} is damaged (SQLite's quick_check: "
+                        f"{'; '.join(problems)}). It was left as it is: restore it from a "
+                        "copy, or give another --db path"
+                    )
+            if not in_memory:
+                try:
+                    con.exec_driver_sql("PRAGMA journal_mode=WAL").all()
+                except OperationalError as exc:
+                    if "readonly" not in str(exc.orig).lower():
+                        raise
+                    # a read-only file can still be read; the first write says so
+
+    def _refuse_foreign(self, tables: set[str]) -> None:
+        if tables and "meta" not in tables:
+            raise StoreError(
+                f"{self.url} holds tables {sorted(tables)} but no ocp-envs 'meta' table: "
+                "a foreign database; give another --db path"
+            )
+
+    def _check_meta(self, rows: Mapping[str, str]) -> None:
+        if rows.get("magic") != MAGIC:
+            raise StoreError(f"{self.url} is not an ocp-envs results database")
+        if rows.get("schema_version") != str(SCHEMA_VERSION):
+            raise StoreError(
+                f"{self.url} has schema version {rows.get('schema_version')}, this "
+                f"ocp-envs reads version {SCHEMA_VERSION}"
+            )
+
+    # ---- the sweep's arguments ----------------------------------------------------------------
+    def sweep_args(self) -> dict[str, Any] | None:
+        """The defining arguments of the sweep stored here (see :meth:`claim_sweep`)."""
+        with self._guard("read the sweep's arguments"), self.engine.connect() as con:
+            raw = con.execute(sa.select(meta_t.c.value).where(meta_t.c.key == "sweep")).scalar()
+        return None if raw is None else self._json(raw, "the sweep's arguments")
+
+    def claim_sweep(self, args: Mapping[str, Any], resume: bool) -> set[str]:
+        """Start (or resume) a sweep defined by ``args`` (budget, evaluation seeds, envs,
+        entries: whatever makes its rows): returns the finished jobs.
+
+        Refuses, before anything is computed or written, a store that holds finished jobs
+        when ``resume`` is false, a resume whose ``args`` differ from the stored ones (that
+        would mix two seed sets or budgets in one table), and a store that cannot be written.
+        Checks and records ``args`` in one write transaction."""
+        args = json.loads(json.dumps(dict(args)))
+        with self._guard("record the sweep's arguments"), self._transaction() as con:
+            done = set(con.execute(sa.select(jobs_t.c.job_key)).scalars())
+            if done and not resume:
                 raise StoreError(
-                    f"{self.url} has schema version {rows.get('schema_version')}, this "
-                    f"ocp-envs reads version {SCHEMA_VERSION}"
+                    f"{self.url} already holds {len(done)} finished jobs: pass --resume to "
+                    "continue that sweep, or --db for a new results file"
                 )
+            raw = con.execute(sa.select(meta_t.c.value).where(meta_t.c.key == "sweep")).scalar()
+            if raw:
+                stored = self._json(raw, "the sweep's arguments")
+            else:  # a file from before they were recorded, or a new one
+                stored = self._args_from_rows(con) if done else None
+            if stored is not None and (done or resume):
+                differ = [k for k in stored if stored[k] != args.get(k)]
+                if differ:
+                    parts = [
+                        f"{SWEEP_LABELS.get(k, k)}: stored {_describe(k, stored[k])}, "
+                        f"requested {_describe(k, args.get(k))}"
+                        for k in differ
+                    ]
+                    raise StoreError(
+                        f"{self.where} holds a sweep with other arguments ({'; '.join(parts)}); "
+                        "resuming it with these would mix two sweeps in one table. Resume "
+                        "with the stored arguments, or give another --db path"
+                    )
+            con.execute(meta_t.delete().where(meta_t.c.key == "sweep"))
+            con.execute(meta_t.insert(), [{"key": "sweep", "value": json.dumps(args)}])
+        return done
+
+    @staticmethod
+    def _args_from_rows(con: sa.Connection) -> dict[str, Any]:
+        """What a file written before the arguments were recorded says about them."""
+        e = episodes_t.c
+        budgets = sorted(con.execute(sa.select(e.budget).distinct()).scalars())
+        seeds = sorted(con.execute(sa.select(e.episode_seed).distinct()).scalars())
+        out: dict[str, Any] = {"seeds": seeds}
+        if budgets:
+            out["budget"] = budgets[0] if len(budgets) == 1 else budgets
+        return out
 
     # ---- writing ------------------------------------------------------------------------------
     def done_jobs(self) -> set[str]:
-        with self.engine.connect() as con:
+        with self._guard("read the finished jobs"), self.engine.connect() as con:
             return set(con.execute(sa.select(jobs_t.c.job_key)).scalars())
+
+    def has_job(self, job_key: str) -> bool:
+        with self._guard(f"read job {job_key}"), self.engine.connect() as con:
+            q = sa.select(jobs_t.c.job_key).where(jobs_t.c.job_key == job_key)
+            return con.execute(q).first() is not None
 
     def write_job(
         self,
@@ -186,28 +395,52 @@ class ResultsStore:
         episodes: Sequence[Mapping[str, Any]],
         curve: Sequence[tuple[int, float]] = (),
         trajectory: Mapping[str, Any] | None = None,
+    ) -> bool:
+        """All of one job in one transaction (the job's mark included). Returns False, and
+        writes nothing, when the job is already there (finished by another sweep on the same
+        store): its rows stay in the store exactly once."""
+        key = job["job_key"]
+        with self._guard(f"write job {key}"):
+            try:
+                with self._transaction() as con:
+                    q = sa.select(jobs_t.c.job_key).where(jobs_t.c.job_key == key)
+                    if con.execute(q).first() is not None:
+                        return False
+                    self._insert_job(con, job, episodes, curve, trajectory)
+            except IntegrityError:
+                # a server database without SQLite's write lock: the other writer won the race
+                if self.has_job(key):
+                    return False
+                raise
+        return True
+
+    @staticmethod
+    def _insert_job(
+        con: sa.Connection,
+        job: Mapping[str, Any],
+        episodes: Sequence[Mapping[str, Any]],
+        curve: Sequence[tuple[int, float]],
+        trajectory: Mapping[str, Any] | None,
     ) -> None:
-        """All of one job in one transaction (the job's mark included)."""
-        with self.engine.begin() as con:
-            con.execute(jobs_t.insert(), [dict(job)])
-            if episodes:
-                con.execute(episodes_t.insert(), [dict(e) for e in episodes])
-            if curve:
-                con.execute(
-                    curves_t.insert(),
-                    [
-                        {"job_key": job["job_key"], "env_steps": int(s), "objective": float(j)}
-                        for s, j in curve
-                    ],
-                )
-            if trajectory is not None:
-                con.execute(
-                    trajectories_t.insert(),
-                    [{"job_key": job["job_key"], "data": json.dumps(trajectory)}],
-                )
+        con.execute(jobs_t.insert(), [dict(job)])
+        if episodes:
+            con.execute(episodes_t.insert(), [dict(e) for e in episodes])
+        if curve:
+            con.execute(
+                curves_t.insert(),
+                [
+                    {"job_key": job["job_key"], "env_steps": int(s), "objective": float(j)}
+                    for s, j in curve
+                ],
+            )
+        if trajectory is not None:
+            con.execute(
+                trajectories_t.insert(),
+                [{"job_key": job["job_key"], "data": json.dumps(trajectory)}],
+            )
 
     def write_reference(self, env_id: str, objective: float, data: Mapping[str, Any]) -> None:
-        with self.engine.begin() as con:
+        with self._guard(f"write the references of {env_id}"), self._transaction() as con:
             con.execute(refs_t.delete().where(refs_t.c.env_id == env_id))
             con.execute(
                 refs_t.insert(),
@@ -216,7 +449,7 @@ class ResultsStore:
 
     # ---- reading ------------------------------------------------------------------------------
     def _rows(self, table: sa.Table, order: Iterable[Any] = ()) -> list[dict[str, Any]]:
-        with self.engine.connect() as con:
+        with self._guard(f"read table {table.name}"), self.engine.connect() as con:
             q = sa.select(table)
             for col in order:
                 q = q.order_by(col)
@@ -234,18 +467,33 @@ class ResultsStore:
     def curves(self) -> list[dict[str, Any]]:
         return self._rows(curves_t, (curves_t.c.job_key, curves_t.c.env_steps))
 
+    def _json(self, raw: str, what: str) -> Any:
+        try:
+            return json.loads(raw)
+        except ValueError as exc:  # the bytes of a row were overwritten: SQLite cannot see it
+            raise StoreError(
+                f"{self.where} is damaged: {what} is not valid JSON ({exc}). Restore the file "
+                "from a copy, or give another --db path"
+            ) from exc
+
     def trajectories(self) -> dict[str, dict[str, Any]]:
-        return {r["job_key"]: json.loads(r["data"]) for r in self._rows(trajectories_t)}
+        return {
+            r["job_key"]: self._json(r["data"], f"the trajectory of {r['job_key']}")
+            for r in self._rows(trajectories_t)
+        }
 
     def references(self) -> dict[str, dict[str, Any]]:
         return {
-            r["env_id"]: {"objective": r["objective"], **json.loads(r["data"])}
+            r["env_id"]: {
+                "objective": r["objective"],
+                **self._json(r["data"], f"the reference of {r['env_id']}"),
+            }
             for r in self._rows(refs_t)
         }
 
     def export(self, path: str | Path) -> Path:
         """Episode rows joined with their job's provenance, as ``.csv`` or ``.json``."""
-        path = Path(path)
+        path = check_export_path(path)
         jobs = {j["job_key"]: j for j in self.jobs()}
         rows = []
         for e in self.episodes():
@@ -272,12 +520,10 @@ class ResultsStore:
             )
         if path.suffix == ".json":
             path.write_text(json.dumps(rows, indent=1))
-        elif path.suffix == ".csv":
+        else:  # .csv
             with path.open("w", newline="") as fh:
                 if rows:
                     w = csv.DictWriter(fh, fieldnames=list(rows[0]))
                     w.writeheader()
                     w.writerows(rows)
-        else:
-            raise ValueError(f"export path {str(path)!r} must end in .csv or .json")
         return path

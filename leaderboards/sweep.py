@@ -4,18 +4,29 @@ Each job builds its entry (training it if learned), evaluates it on the env's fi
 seeds (the ``nominal`` split) and on the perturbed-parameter ``robust`` split where the env has
 one, and returns its rows; the parent process writes each finished job to the results store in
 one transaction. ``resume=True`` skips the jobs already marked done, so a killed sweep continues
-where it stopped and ends with exactly the rows of an uninterrupted one. A job that fails is
-reported and left unmarked (a later ``--resume`` retries it); the others go on.
+where it stopped and ends with exactly the rows of an uninterrupted one; a resume must repeat
+the sweep's budget, evaluation seeds, envs and entries (kept in the store), else it is refused.
+A job that fails is reported and left unmarked (a later ``--resume`` retries it); the others go
+on. Two sweeps (``--resume``) may share one store: each skips the jobs that the other has
+finished before it starts them, and a job that both ran is written once.
+
+The local pool's workers die with the sweep: a SIGKILLed sweep leaves no worker behind (on
+Linux the kernel kills them, ``PR_SET_PDEATHSIG``; elsewhere a watchdog thread in each worker
+exits when its parent is gone), and the multiprocessing resource tracker then exits too.
 """
 
 from __future__ import annotations
 
+import ctypes
 import json
 import os
+import signal
+import sys
+import threading
 import time
 import traceback
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from multiprocessing import get_context
 from pathlib import Path
@@ -250,12 +261,8 @@ def run_sweep(
             if name not in known:
                 raise ValueError(f"unknown entry or algorithm {name!r}; known: {', '.join(known)}")
     store = ResultsStore(db)
-    done = store.done_jobs()
-    if done and not resume:
-        raise ValueError(
-            f"{store.url} already holds {len(done)} finished jobs: pass --resume to continue "
-            "that sweep, or --db for a new results file"
-        )
+    # checked against (and recorded in) the store before anything is computed
+    done = store.claim_sweep(sweep_args(env_ids, entries, budget, seeds), resume)
     work = Path(work_dir).resolve()
     specs = [
         s
@@ -272,12 +279,22 @@ def run_sweep(
             failures.append(f"{spec.key}: {error}")
             log(f"  FAILED {spec.key}: {error.strip().splitlines()[-1]}")
             return
-        store.write_job(result["job"], result["episodes"], result["curve"], result["trajectory"])
+        if not store.write_job(
+            result["job"], result["episodes"], result["curve"], result["trajectory"]
+        ):
+            log(f"  dropped {spec.key}: another sweep on this store has written it")
+            return
         js = [e["objective"] for e in result["episodes"] if e["split"] == "nominal"]
         log(f"  done {spec.key}: mean J = {np.mean(js):.7f}")
 
+    def taken(spec: JobSpec) -> bool:
+        if store.has_job(spec.key):
+            log(f"  skip {spec.key}: another sweep on this store has finished it")
+            return True
+        return False
+
     if backend == "local":
-        _run_local(specs, workers, finished)
+        _run_local(specs, workers, finished, taken)
     else:
         _run_ray(specs, workers, address, finished)
     if failures:
@@ -287,6 +304,47 @@ def run_sweep(
     return store
 
 
+def sweep_args(
+    env_ids: Sequence[str], entries: Sequence[str] | None, budget: str, seeds: Sequence[int]
+) -> dict[str, Any]:
+    """The arguments that define a sweep's rows, as the store keeps them."""
+    return {
+        "budget": budget,
+        "seeds": sorted({int(s) for s in seeds}),
+        "envs": sorted(set(env_ids)),
+        "entries": sorted(set(entries)) if entries else None,
+    }
+
+
+PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+
+
+def die_with_parent(parent: int, use_prctl: bool = True, period: float = 0.5) -> None:
+    """Pool initializer: end this worker when process ``parent`` (the sweep) is gone.
+
+    On Linux the kernel sends SIGKILL when the parent dies (``prctl(PR_SET_PDEATHSIG)``; it
+    also reaches a worker busy in C code that holds the GIL). A daemon thread polls
+    ``os.getppid()`` every ``period`` seconds and exits the process when it changes: the
+    portable fallback. A parent that died before this ran is seen at once. Either way the
+    worker stops holding the resource tracker's pipe, and the tracker exits."""
+    if use_prctl and sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(period)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
+
+
 def _guarded(spec: JobSpec) -> tuple[dict[str, Any] | None, str | None]:
     try:
         return run_job(spec), None
@@ -294,16 +352,44 @@ def _guarded(spec: JobSpec) -> tuple[dict[str, Any] | None, str | None]:
         return None, traceback.format_exc()
 
 
-def _run_local(specs, workers, finished) -> None:
+def _run_local(
+    specs: Sequence[JobSpec],
+    workers: int,
+    finished: Callable[[JobSpec, dict[str, Any] | None, str | None], None],
+    taken: Callable[[JobSpec], bool] = lambda spec: False,
+) -> None:
+    """Run ``specs`` in this process (``workers == 1``) or on a spawn pool whose workers die
+    with this process. Jobs are handed out one at a time as workers free up, each after
+    asking ``taken`` (finished meanwhile by another sweep on the store: skipped)."""
+    todo = iter(specs)
+
+    def next_spec() -> JobSpec | None:
+        return next((s for s in todo if not taken(s)), None)
+
     if workers == 1:
-        for spec in specs:
+        while (spec := next_spec()) is not None:
             finished(spec, *_guarded(spec))
         return
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-        futures = {pool.submit(_guarded, s): s for s in specs}
-        for fut in as_completed(futures):
-            finished(futures[fut], *fut.result())
+    with ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=get_context("spawn"),
+        initializer=die_with_parent,
+        initargs=(os.getpid(),),
+    ) as pool:
+        running: dict[Future, JobSpec] = {}
+
+        def top_up() -> None:
+            while len(running) < workers and (spec := next_spec()) is not None:
+                running[pool.submit(_guarded, spec)] = spec
+
+        top_up()
+        while running:
+            ready, _ = wait(running, return_when=FIRST_COMPLETED)
+            for fut in ready:
+                spec = running.pop(fut)
+                top_up()
+                finished(spec, *fut.result())
 
 
 def _run_ray(specs, workers, address, finished) -> None:

@@ -127,11 +127,19 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
 
     from leaderboards.evaluate import EVAL_SEEDS
     from leaderboards.report import print_table, render
+    from leaderboards.store import check_export_path
     from leaderboards.sweep import run_sweep
     from ocp_envs.registry import leaderboard_ids
 
+    # every argument is checked here or in run_sweep before any work starts
     if args.episodes < 1:
         raise ValueError(f"--episodes {args.episodes} must be >= 1")
+    if args.workers < 1:
+        raise ValueError(f"--workers {args.workers} must be >= 1")
+    if args.address and args.backend != "ray":
+        raise ValueError("--address is a Ray cluster's: it needs --backend ray")
+    if args.export:
+        check_export_path(args.export)
     seeds = (
         EVAL_SEEDS[: args.episodes]
         if args.episodes <= len(EVAL_SEEDS)
