@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering, before mujoco is imported
+
 import casadi as ca
 import gymnasium as gym
 import numpy as np
