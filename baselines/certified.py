@@ -1,27 +1,53 @@
 """Certified references: the optimum of an env's own discretised objective, cached.
 
-The reference of an env configuration is computed by multiple shooting on the env's own
-discrete map (:class:`~baselines.shooting.MultipleShooting`), so that it is the optimum of
-exactly the objective the env rewards. It is certified three ways, all recorded:
+The reference of an env configuration (its arguments and, for envs whose episodes differ by
+seed, the episode ``reset(seed)``) is computed on the env's own discrete map, so that it is the
+optimum of exactly the objective the env rewards:
 
-1. the solver's status (converged or not);
-2. the optimal open-loop controls replayed in the env (``gym.make`` with the same arguments)
-   give ``replayed`` — the number the leaderboard uses — equal to ``objective`` to tolerance;
-3. an independent transcription, Radau collocation with several elements per control interval,
-   solves the same problem; ``crosscheck_gap`` is the difference of the two optima.
+- generic envs: multiple shooting on the env's map (:class:`~baselines.shooting.MultipleShooting`)
+  from the episode's initial state and parameters;
+- the hydraulic rig envs: the rig's episode NLP (:class:`baselines.hydraulic_rig.EpisodeNLP`,
+  multiple shooting on the env's compiled one-step map, the leaderboard's reference), warm-started
+  from a rollout of the feedforward + feedback controller: the generic transcriptions do not
+  converge in reasonable time on the rig's non-smooth map;
+- the Manutec r3 envs: :func:`baselines.manutec_r3.episode_references` (collocation on the
+  Pinocchio model with the episode's payload and target, the leaderboard's reference).
+
+It is certified three ways, all recorded in the :class:`Reference`:
+
+1. the solver converged (``solver_status``);
+2. the optimal open-loop controls replayed in the env (``gym.make`` with the same arguments,
+   ``reset(seed)``) give ``replayed`` — the number the leaderboard uses — equal to the solver's
+   ``objective`` to :data:`REPLAY_RTOL`;
+3. an independent check (``check`` says which, with its tolerance; ``crosscheck`` is its optimum
+   and ``crosscheck_gap`` the relative difference): Radau collocation with several elements per
+   control interval while its NLP is small (:data:`COLLOCATION_VARIABLES`), else — long horizons,
+   the rig, the robot — the same NLP solved again from a different initial guess.
+
+``status`` is the reason in words: ``certified``, ``not certified: ...``, ``infeasible: ...``
+(the solver reports infeasibility, or stops far from feasible and a minimum-violation solve,
+:meth:`~baselines.ocp.Transcription.min_violation`, shows that no point meets the constraints),
+``stopped at the time limit ...`` / ``stopped at the iteration limit ...``, ``solver failed: ...``.
+``time_limit`` and ``max_iter`` bound a solve (a :class:`~baselines.ocp.SolveMonitor` stops the
+transcriptions' solvers; the rig's NLP gets an iteration cap that fits the time left);
+:func:`solve_limited` also runs it in a child process that is stopped at the limit whatever it
+is doing (the command line's ``ocp-envs solve``).
 
 Results are cached as JSON under ``$OCP_ENVS_CACHE`` (default ``~/.cache/ocp-envs``), keyed by
-the env id, its arguments, the package version and the problem's fingerprint.
+the env id, its arguments, the seed, the package version and the problem's fingerprint; only
+certified results are cached.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import tempfile
 import time
-from dataclasses import asdict, dataclass
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -30,48 +56,108 @@ import numpy as np
 
 import ocp_envs
 from baselines.collocation import DirectCollocation
-from baselines.ocp import OCPSolution
+from baselines.ocp import OCPSolution, SolveMonitor, Transcription, control_guess, monitoring
 from baselines.shooting import MultipleShooting
 from ocp_envs.registry import get_info
+
+REPLAY_RTOL = 1e-6
+"""Replay check: ``|replayed - objective| <= REPLAY_RTOL * max(|objective|, 1e-9)``."""
+COLLOCATION_RTOL = 1e-6
+"""Collocation cross-check: relative gap of the two optima (different discretisations)."""
+RESTART_RTOL = 1e-5
+"""Restart cross-check: relative gap of the two optima of the same NLP (solver tolerances)."""
+FEASIBILITY_TOL = 1e-6
+"""A solve that stops with a larger constraint violation did not find a feasible point."""
+COLLOCATION_VARIABLES = 60_000
+"""The largest collocation NLP (variables) the cross-check builds; beyond it (with 4, 2, then 1
+element per interval) the check is the restart from a different guess."""
+COLLOCATION_ELEMENTS = (4, 2, 1)
+SOLVE_SHARE = 0.75
+"""Share of the time limit the main solve may use; the rest is kept for the checks (replay,
+cross-check or minimum-violation solve)."""
+DEFAULT_TIME_LIMIT = 120.0
+"""``ocp-envs solve``'s default time limit [s]."""
+
+OUTCOMES = ("certified", "not certified", "infeasible", "limit", "failed")
 
 
 @dataclass(frozen=True)
 class Reference:
-    """The certified optimum of one env configuration."""
+    """The certified optimum of one env configuration (see the module docstring).
+
+    ``status`` is the verdict in words (its first words: :attr:`outcome`); ``solver_status`` the
+    main solver's own status; ``check`` the independent check used; ``violation`` the largest
+    constraint violation where the solve stopped (or, for ``infeasible``, the smallest one any
+    point reaches); ``iterations`` every monitored solver iteration of the call.
+    """
 
     env_id: str
     env_kwargs: dict[str, Any]
-    objective: float  # the shooting optimum (the env's own discretisation)
+    seed: int
+    objective: float  # the solver's optimum (the env's discretisation)
     replayed: float  # its controls replayed in the env: the leaderboard's J*
-    crosscheck: float  # the collocation optimum of the same problem
-    crosscheck_gap: float  # |objective - crosscheck|
+    crosscheck: float  # the independent check's optimum of the same problem
+    crosscheck_gap: float  # relative difference of the two
     success: bool
     status: str
+    solver_status: str
     message: str
     method: str
+    check: str
+    violation: float
     controls: list[list[float]]
     iterations: int
     solve_seconds: float
+    wall_seconds: float
     version: str
     created: str
 
+    @property
+    def outcome(self) -> str:
+        """``certified``, ``not certified``, ``infeasible``, ``limit`` or ``failed``."""
+        for prefix, outcome in (
+            ("certified", "certified"),
+            ("not certified", "not certified"),
+            ("infeasible", "infeasible"),
+            ("stopped at the", "limit"),
+        ):
+            if self.status.startswith(prefix):
+                return outcome
+        return "failed"
+
     def __str__(self) -> str:
-        ok = "certified" if self.success else "NOT certified"
-        return (
-            f"{self.env_id} {self.env_kwargs or ''}: J* = {self.replayed:.10g} ({ok}; "
-            f"{self.method}, {self.status}; solver J {self.objective:.10g}, collocation "
-            f"cross-check {self.crosscheck:.10g}, gap {self.crosscheck_gap:.1e}; "
-            f"{self.iterations} it, {self.solve_seconds * 1e3:.1f} ms)"
+        head = f"{self.env_id} {self.env_kwargs or ''}" + (
+            f" seed {self.seed}" if self.seed else ""
         )
+        if not self.method:
+            body = f"no result ({self.wall_seconds:.1f} s)"
+        else:
+            check = (
+                f"{self.check}: {self.crosscheck:.10g}, gap {self.crosscheck_gap:.1e}"
+                if math.isfinite(self.crosscheck)
+                else f"{self.check}: not run"
+            )
+            j = f"{self.replayed:.10g}" if math.isfinite(self.replayed) else "n/a"
+            body = (
+                f"J* = {j} ({self.method}, {self.solver_status}; solver J "
+                f"{self.objective:.10g}; {check}; {self.iterations} it, {self.wall_seconds:.1f} s)"
+            )
+        return f"{head}: {body}\nstatus: {self.status}"
 
 
 def cache_dir() -> Path:
     return Path(os.environ.get("OCP_ENVS_CACHE", Path.home() / ".cache" / "ocp-envs"))
 
 
-def _key(env_id: str, kwargs: dict[str, Any], fingerprint: str) -> str:
+def _key(env_id: str, kwargs: dict[str, Any], seed: int, fingerprint: str) -> str:
     blob = json.dumps(
-        {"env": env_id, "kwargs": kwargs, "version": ocp_envs.__version__, "problem": fingerprint},
+        {
+            "env": env_id,
+            "kwargs": kwargs,
+            "seed": seed,
+            "version": ocp_envs.__version__,
+            "problem": fingerprint,
+        },
         sort_keys=True,
         default=str,
     )
@@ -109,39 +195,480 @@ def replay(env: gym.Env, controls: np.ndarray, seed: int = 0) -> float:
     return float(info["objective"])
 
 
-def solve_reference(env_id: str, solver: str = "ipopt", **env_kwargs: Any) -> Reference:
-    """Compute (without the cache) the certified optimum of ``gym.make(env_id, **env_kwargs)``."""
+# ---- the outcome of one solve, before the verdict ------------------------------------------------
+@dataclass
+class _Run:
+    """What a solve path found (filled by ``_solve_*``, judged by ``_verdict``)."""
+
+    method: str = ""
+    objective: float = math.nan
+    replayed: float = math.nan
+    controls: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    converged: bool = False
+    solver_status: str = "not run"
+    iterations: int = 0
+    violation: float = math.nan
+    stopped: str | None = None  # "time" or "iterations": what stopped the main solve
+    solve_seconds: float = 0.0
+    message: str = ""
+    replay_problem: str = ""  # why the replay does not certify (beyond the objective)
+    check: str = "no cross-check"
+    check_value: float = math.nan
+    check_gap: float = math.nan
+    check_tol: float = math.nan
+    check_status: str = "not run"
+    check_converged: bool = False
+    check_stopped: bool = False
+    min_violation: tuple[float, str, int] | None = None  # (violation, status, iterations)
+
+
+class _Clock:
+    """The time limit of a solve: the deadlines of its phases, and progress lines."""
+
+    def __init__(self, time_limit: float | None, progress: Callable[[str], None] | None):
+        self.t0 = time.monotonic()
+        self.limit = time_limit
+        self._progress = progress
+
+    def deadline(self, share: float = 1.0) -> float | None:
+        return None if self.limit is None else self.t0 + share * self.limit
+
+    def left(self, share: float = 1.0) -> float:
+        d = self.deadline(share)
+        return math.inf if d is None else d - time.monotonic()
+
+    def say(self, text: str) -> None:
+        if self._progress is not None:
+            self._progress(f"[{time.monotonic() - self.t0:6.1f} s] {text}")
+
+
+def _rel_gap(a: float, b: float) -> float:
+    return abs(a - b) / max(abs(a), abs(b), 1e-9)
+
+
+def _replay_tol_ok(objective: float, replayed: float) -> bool:
+    return abs(replayed - objective) <= REPLAY_RTOL * max(abs(objective), 1e-9)
+
+
+def _converged(status: str) -> bool:
+    return status.startswith(("Solve_Succeeded", "Solved_To_Acceptable_Level"))
+
+
+# ---- generic envs: multiple shooting on the env's map --------------------------------------------
+def _other_controls(problem: Any, n: int) -> np.ndarray:
+    """A second constant control guess, different from :func:`control_guess`'s middle: 30 % of
+    the way between finite bounds, else the middle plus one (clipped)."""
+    lo, hi = problem.model.control_bounds
+    mid = control_guess(problem)
+    finite = np.isfinite(lo) & np.isfinite(hi)
+    u = np.where(finite, np.where(finite, lo, 0.0) + 0.3 * np.where(finite, hi - lo, 0.0), mid + 1)
+    return np.tile(np.clip(u, lo, hi), (n, 1))
+
+
+def collocation_elements(problem: Any, n_intervals: int, budget: int) -> int | None:
+    """Elements per interval of the collocation cross-check (degree 3): the most of
+    :data:`COLLOCATION_ELEMENTS` whose NLP has at most ``budget`` variables, else ``None``."""
+    m = problem.model
+    for M in COLLOCATION_ELEMENTS:
+        n = n_intervals * (M * 3 * m.nx + (M - 1) * m.nx + m.nx + m.nu)
+        if n <= budget:
+            return M
+    return None
+
+
+def _solve_generic(
+    env: gym.Env, seed: int, solver: str, clock: _Clock, mon: SolveMonitor, budget: int
+) -> _Run:
+    run = _Run()
+    problem = env.unwrapped.problem
+    _, info = env.reset(seed=seed)
+    x0, params = info.get("initial_state"), info.get("parameters")
+    N = problem.task.n_steps
+    clock.say(f"building the NLP: multiple shooting on the env's map, {N} intervals ({solver})")
+    shooting = MultipleShooting(problem, solver=solver)
+    clock.say(f"solving ({shooting.nlp_size['variables']} variables)")
+    sol = shooting.solve(x0=x0, parameters=params)
+    if not sol.success and solver != "ipopt" and not mon.stopped and clock.left(SOLVE_SHARE) > 0:
+        clock.say(f"{solver} did not converge ({sol.status}); second opinion: ipopt")
+        shooting = MultipleShooting(problem, solver="ipopt")
+        sol = shooting.solve(x0=x0, parameters=params)
+    _take_solution(run, sol, mon)
+    run.iterations = mon.iterations
+    if not sol.success:
+        _diagnose(run, clock, mon)
+        return run
+    clock.say("replaying the controls in the env")
+    run.replayed = replay(env, sol.u, seed)
+    mon.deadline = clock.deadline()
+    M = collocation_elements(problem, shooting.N, budget)
+    if M is not None:
+        run.check = f"collocation cross-check (Radau d = 3, {M} elements per interval)"
+        run.check_tol = COLLOCATION_RTOL
+        clock.say(f"cross-check: building Radau collocation, {M} elements per interval")
+        check = DirectCollocation(problem, elements=M)
+        clock.say(f"cross-check: solving ({check.nlp_size['variables']} variables)")
+        csol = check.solve(x0=x0, parameters=params)
+    else:
+        run.check = "restart cross-check (the shooting NLP from a different constant control)"
+        run.check_tol = RESTART_RTOL
+        clock.say("cross-check: the shooting NLP again, from a different constant control")
+        guess = shooting.guess_from_controls(_other_controls(problem, shooting.N), x0, params)
+        csol = shooting.solve(x0=x0, parameters=params, guess=guess)
+    _take_check(run, csol, mon)
+    run.iterations = mon.iterations
+    return run
+
+
+def _take_solution(run: _Run, sol: OCPSolution, mon: SolveMonitor) -> None:
+    run.method = sol.method
+    run.objective = sol.objective
+    run.controls = np.asarray(sol.u, dtype=float)
+    run.converged = bool(sol.success)
+    run.solver_status = sol.status
+    run.violation = sol.violation
+    run.solve_seconds = sol.wall_time
+    run.message = sol.message
+    run.stopped = _stopped_by(sol.status)
+
+
+def _take_check(run: _Run, csol: OCPSolution, mon: SolveMonitor) -> None:
+    run.check_value = csol.objective
+    run.check_status = csol.status
+    run.check_converged = bool(csol.success)
+    run.check_stopped = _stopped_by(csol.status) is not None
+    run.check_gap = _rel_gap(csol.objective, run.objective)
+
+
+def _stopped_by(status: str) -> str | None:
+    if status == "Maximum_WallTime_Exceeded":
+        return "time"
+    if status == "Maximum_Iterations_Exceeded":
+        return "iterations"
+    return None
+
+
+def _diagnose(run: _Run, clock: _Clock, mon: SolveMonitor) -> None:
+    """After a solve that stopped without converging, far from feasible: the minimum-violation
+    solve of the same NLP (if the last monitored solve is the failing one and time is left)."""
+    if mon.last is None or run.solver_status == "Infeasible_Problem_Detected":
+        return
+    tr, args, sol = mon.last
+    if sol.success or not (sol.violation > FEASIBILITY_TOL) or not isinstance(tr, Transcription):
+        return
+    mon.deadline = clock.deadline()
+    if clock.left() <= 0:
+        return
+    clock.say(
+        f"no feasible point found (constraint violation {sol.violation:.2e}): "
+        "minimum-violation solve of the same NLP"
+    )
+    limit, mon.max_iter = mon.max_iter, None  # a diagnosis: its own limit (500) and the time
+    try:
+        run.min_violation = tr.min_violation(args, start=sol.raw.get("x"))
+    finally:
+        mon.max_iter = limit
+
+
+# ---- the hydraulic rig: its episode NLP on the env's compiled step -------------------------------
+def _rollout(env: gym.Env, policy: Any, seed: int) -> np.ndarray:
+    obs, _ = env.reset(seed=seed)
+    policy.reset(seed)
+    us = []
+    while True:
+        u, _ = policy.predict(obs)
+        us.append(np.asarray(u, dtype=float).ravel())
+        obs, _, term, trunc, _ = env.step(u)
+        if term or trunc:
+            return np.array(us)
+
+
+def _states(env: gym.Env, controls: np.ndarray, seed: int) -> np.ndarray:
+    env.reset(seed=seed)
+    xs = [env.unwrapped.state]
+    for u in controls:
+        env.step(np.asarray(u, dtype=float))
+        xs.append(env.unwrapped.state)
+    return np.array(xs)
+
+
+def _solve_rig(env: gym.Env, seed: int, max_iter: int | None, clock: _Clock) -> _Run:
+    from baselines.hydraulic_rig import (
+        EpisodeNLP,
+        FeedforwardFeedback,
+        ProportionalLoop,
+        rig_parameters_of,
+    )
+
+    run = _Run(method="rig episode NLP (multiple shooting on the env's step)/ipopt")
+    rig = env.unwrapped
+    N = rig.problem.task.n_steps
+    _, info = env.reset(seed=seed)
+    x0, pvec = rig.state, rig.parameters.as_array().copy()
+    ref = rig.reference_grid[: N + 1]
+    clock.say(f"initial guess: a rollout of the feedforward + feedback controller ({N} steps)")
+    ug = _rollout(env, FeedforwardFeedback(rig_parameters_of(info["parameters"])), seed)
+    xs = _states(env, ug, seed)
+    cap = max_iter if max_iter is not None else 60  # EpisodeNLP's (the leaderboard's) cap
+    clock.say("timing the episode NLP's iterations (a 3-iteration build and solve)")
+    probe = EpisodeNLP(env, jit=False, max_iter=3)
+    t_build = probe.build_seconds
+    timing = probe.solve(x0, pvec, ref, ug, xs)  # its set-up counts: a cautious estimate
+    t_it = max(timing["seconds"] / max(timing["iterations"], 1), 1e-3)
+
+    def nlp_within(share: float, label: str) -> tuple[Any, bool]:
+        fit = int((clock.left(share) - t_build) / t_it)
+        n_it = min(cap, fit)
+        if n_it < 1:
+            return None, True
+        clock.say(
+            f"{label}: building the episode NLP ({6 * N} variables, at most {n_it} iterations"
+            f"{'' if n_it == cap else ', as many as fit in the time limit'}; ~{t_it:.2f} s each)"
+        )
+        return EpisodeNLP(env, jit=False, max_iter=n_it), n_it < cap
+
+    nlp, time_capped = nlp_within(SOLVE_SHARE, "solving")
+    if nlp is None:
+        run.stopped, run.solver_status = "time", "Maximum_WallTime_Exceeded"
+        run.message = f"one iteration takes {t_it:.2f} s: no time left for the solve"
+        return run
+    sol = nlp.solve(x0, pvec, ref, ug, xs)
+    run.objective, run.controls = sol["objective"], sol["u"]
+    run.solver_status, run.iterations = sol["status"], sol["iterations"]
+    run.solve_seconds, run.converged = sol["seconds"], _converged(sol["status"])
+    run.message = f"{sol['status']}, {sol['iterations']} it, {sol['seconds']:.2f} s"
+    clock.say(f"episode NLP: {run.message}, J = {run.objective:.10g}")
+    if not run.converged:
+        if sol["status"] == "Maximum_Iterations_Exceeded":
+            run.stopped = "time" if time_capped else "iterations"
+        return run
+    clock.say("replaying the controls in the env")
+    run.replayed = replay(env, run.controls, seed)
+    run.check = "restart cross-check (the episode NLP from a P-loop rollout)"
+    run.check_tol = RESTART_RTOL
+    clock.say("cross-check: initial guess from a rollout of the proportional loop")
+    up = _rollout(env, ProportionalLoop(), seed)
+    nlp2, capped = (nlp, False)
+    if clock.left() < t_it * nlp.max_iter:  # the same NLP might not finish in the time left
+        nlp2, capped = nlp_within(1.0, "cross-check")
+    if nlp2 is None:
+        run.check_status, run.check_stopped = "Maximum_WallTime_Exceeded", True
+        return run
+    chk = nlp2.solve(x0, pvec, ref, up, _states(env, up, seed))
+    run.iterations += chk["iterations"]
+    run.check_value, run.check_status = chk["objective"], chk["status"]
+    run.check_converged = _converged(chk["status"])
+    run.check_stopped = chk["status"] == "Maximum_Iterations_Exceeded" and capped
+    run.check_gap = _rel_gap(chk["objective"], run.objective)
+    clock.say(f"cross-check: {chk['status']}, {chk['iterations']} it, J = {chk['objective']:.10g}")
+    return run
+
+
+# ---- the Manutec r3: its episode optimum on the Pinocchio model ----------------------------------
+def _solve_manutec(
+    env: gym.Env,
+    env_id: str,
+    env_kwargs: dict[str, Any],
+    seed: int,
+    clock: _Clock,
+    mon: SolveMonitor,
+) -> _Run:
+    from baselines import manutec_r3 as mr
+
+    u = env.unwrapped
+    kind = u.kind
+    run = _Run(method="collocation on the Pinocchio model, replayed in MuJoCo (Radau d = 3)/ipopt")
+    clock.say(
+        f"building and solving the episode optimum ({kind}; baselines.manutec_r3."
+        "episode_references, NLP building takes seconds)"
+    )
+    t0 = time.perf_counter()
+    try:
+        opt = mr.episode_references(env_id, dict(env_kwargs), [seed])[seed]
+    except RuntimeError as exc:  # MinTime: no converged solve for the step count
+        opt, run.message = None, str(exc)
+    run.solve_seconds = time.perf_counter() - t0
+    run.iterations = mon.iterations
+    # the main solve: MinTime's chosen K-step solve, else the episode's (the first) solve
+    if opt is None:
+        main = mon.last[2] if mon.last is not None else None
+    elif kind == "min_time":
+        main = _chosen_min_time(mon, len(opt.controls))
+    else:
+        main = mon.history[0][1] if mon.history else None
+    if main is None:  # nothing was solved
+        run.solver_status = "error"
+        return run
+    run.solver_status, run.violation = main.status, main.violation
+    if opt is None or not main.success:
+        run.stopped = _stopped_by(main.status)
+        run.message = run.message or (opt.message if opt is not None else main.message)
+        _diagnose(run, clock, mon)
+        return run
+    run.objective, run.replayed = opt.solver_objective, opt.objective
+    run.controls = np.asarray(opt.controls, dtype=float)
+    run.converged, run.message = True, opt.message
+    if not opt.success:  # the solve converged, its replay in MuJoCo does not certify it
+        run.replay_problem = opt.message
+        return run
+    # cross-check: the same NLP from the transcription's own guess (a simulated constant control)
+    mon.deadline = clock.deadline()
+    _, info = env.reset(seed=seed)
+    q0, qT = np.asarray(info["q0"], dtype=float), np.asarray(info["q_target"], dtype=float)
+    x0 = np.concatenate([q0, np.zeros(3)])
+    p = np.concatenate([[float(info["payload"])], qT])
+    if kind == "min_time":
+        K = len(run.controls)
+        tr = mr.reference_transcription(
+            "min_energy", K, K * u.dt, u.tol, max_iter=mr.MIN_TIME_PROBE_ITER
+        )
+        value = float(np.sum(run.controls**2) * u.dt)  # the energy of the K-step optimum
+        what = f"the {K}-step minimum-energy NLP, energy"
+    else:
+        nlp_kind = "obstacle" if kind == "obstacle" else "min_energy"
+        tr = mr.reference_transcription(nlp_kind, u.n_steps, u.horizon, u.tol, u.box)
+        value, what = run.objective, "the episode NLP"
+    run.check = f"restart cross-check ({what} from a simulated constant control)"
+    run.check_tol = RESTART_RTOL
+    clock.say(f"cross-check: {what} again, from a simulated constant control")
+    chk = tr.solve(x0=x0, parameters=p)
+    run.iterations = mon.iterations
+    run.check_value, run.check_status = chk.objective, chk.status
+    run.check_converged = bool(chk.success)
+    run.check_stopped = _stopped_by(chk.status) is not None
+    run.check_gap = _rel_gap(chk.objective, value)
+    return run
+
+
+def _chosen_min_time(mon: SolveMonitor, K: int) -> OCPSolution | None:
+    for _, sol in reversed(mon.history):
+        if sol.success and len(sol.u) == K:
+            return sol
+    return None
+
+
+# ---- the verdict ---------------------------------------------------------------------------------
+def _verdict(run: _Run, clock: _Clock, max_iter: int | None) -> str:
+    limit = f"the time limit ({clock.limit:g} s)" if clock.limit is not None else "the time limit"
+    far = run.violation > FEASIBILITY_TOL
+    viol = f", largest constraint violation {run.violation:.3g}" if far else ""
+    mv = run.min_violation
+    if mv is not None and _converged(mv[1]) and mv[0] > FEASIBILITY_TOL:
+        return (
+            f"infeasible: {run.solver_status}, largest constraint violation {run.violation:.3g}; "
+            "with the dynamics and bounds held, no point brings the inequality constraints' "
+            f"violation below {mv[0]:.3g} (minimum-violation solve: {mv[1]}, {mv[2]} it)"
+        )
+    if mv is not None and mv[1] == "Infeasible_Problem_Detected":
+        return (
+            f"infeasible: {run.solver_status}{viol}; not even the bounds and the dynamics "
+            "hold together (minimum-violation solve: Infeasible_Problem_Detected)"
+        )
+    feasible = ""
+    if mv is not None and _converged(mv[1]):
+        feasible = f" (a feasible point exists: minimum violation {mv[0]:.1e})"
+    if not run.converged:
+        if run.stopped == "time":
+            return f"stopped at {limit} after {run.iterations} iterations{viol}{feasible}"
+        if run.stopped == "iterations":
+            n = f" ({max_iter})" if max_iter is not None else ""
+            return (
+                f"stopped at the iteration limit{n} after {run.iterations} iterations"
+                f"{viol}{feasible}"
+            )
+        if run.solver_status == "Infeasible_Problem_Detected" or (
+            run.solver_status == "Restoration_Failed" and far and not feasible
+        ):
+            v = f"{run.violation:.3g}" if math.isfinite(run.violation) else "not reported"
+            return f"infeasible: {run.solver_status}, largest constraint violation {v}"
+        return f"solver failed: {run.solver_status}{viol}{feasible}" + (
+            f" ({run.message})" if run.message and run.solver_status in ("error", "") else ""
+        )
+    if run.replay_problem:
+        return f"not certified: the replay in the env does not certify it: {run.replay_problem}"
+    if not _replay_tol_ok(run.objective, run.replayed):
+        return (
+            f"not certified: replay differs from the solver's objective by "
+            f"{run.replayed - run.objective:.3g}"
+        )
+    if run.check_stopped:
+        return f"stopped at {limit} after {run.iterations} iterations, in the {run.check}"
+    if not run.check_converged:
+        return f"not certified: cross-check failed: {run.check_status} ({run.check})"
+    if not run.check_gap <= run.check_tol:
+        return (
+            f"not certified: cross-check gap {run.check_gap:.2e} > tol {run.check_tol:.0e} "
+            f"({run.check}: {run.check_value:.10g} vs {run.objective:.10g})"
+        )
+    return "certified"
+
+
+def solve_reference(
+    env_id: str,
+    solver: str = "ipopt",
+    *,
+    seed: int = 0,
+    time_limit: float | None = None,
+    max_iter: int | None = None,
+    progress: Callable[[str], None] | None = None,
+    collocation_variables: int = COLLOCATION_VARIABLES,
+    **env_kwargs: Any,
+) -> Reference:
+    """Compute (without the cache) the certified optimum of ``gym.make(env_id, **env_kwargs)``'s
+    episode ``reset(seed)``.
+
+    ``time_limit`` [s] bounds the whole call (the main solve gets :data:`SOLVE_SHARE` of it);
+    ``max_iter`` the iterations of each NLP solve; ``progress`` gets one line per phase and,
+    while a solve runs, its iterations (at most one line a second). ``collocation_variables``
+    is the largest collocation cross-check built (:data:`COLLOCATION_VARIABLES`). Never raises
+    for a failed solve: ``status`` says what happened (see :class:`Reference`).
+    """
+    from ocp_envs.core.validation import check_int, check_number
+
     get_info(env_id)  # clear error for an unknown id
+    seed = check_int("seed", seed, 0, 2**63 - 1)
+    if time_limit is not None:
+        time_limit = check_number("time_limit", time_limit, 0.0, 1e7, low_open=True)
+    if max_iter is not None:
+        max_iter = check_int("max_iter", max_iter, 1, 10**7)
+    clock = _Clock(time_limit, progress)
+    mon = SolveMonitor(clock.deadline(SOLVE_SHARE), max_iter, clock.say)
+    clock.say(f"building the env {env_id} {env_kwargs or ''}")
     env = gym.make(env_id, **env_kwargs)
     try:
-        problem = env.unwrapped.problem
-        shooting = MultipleShooting(problem, solver=solver)
-        sol: OCPSolution = shooting.solve()
-        if not sol.success and solver != "ipopt":  # second opinion before giving up
-            sol = MultipleShooting(problem, solver="ipopt").solve()
-        replayed = replay(env, sol.u) if np.all(np.isfinite(sol.u)) else float("nan")
-        check = DirectCollocation(problem, elements=4).solve()
-        gap = abs(check.objective - sol.objective)
-        success = sol.success and check.success and abs(replayed - sol.objective) < 1e-6
-        message = sol.message
-        if sol.success and not check.success:
-            message = f"cross-check failed: {check.message}"
-        elif sol.success and abs(replayed - sol.objective) >= 1e-6:
-            message = f"replay differs from the solver's objective by {replayed - sol.objective:g}"
+        from ocp_envs.plants.hydraulic_rig.env import HydraulicRigEnv
+
+        unwrapped = env.unwrapped
+        with monitoring(mon):
+            if isinstance(unwrapped, HydraulicRigEnv):
+                run = _solve_rig(env, seed, max_iter, clock)
+            elif type(unwrapped).__module__.startswith("ocp_envs.plants.manutec_r3"):
+                run = _solve_manutec(env, env_id, env_kwargs, seed, clock, mon)
+            else:
+                run = _solve_generic(env, seed, solver, clock, mon, collocation_variables)
+        status = _verdict(run, clock, max_iter)
+        violation = run.violation
+        if status.startswith("infeasible") and run.min_violation is not None:
+            violation = run.min_violation[0]
+        clock.say(f"done: {status}")
         return Reference(
             env_id=env_id,
             env_kwargs=dict(env_kwargs),
-            objective=sol.objective,
-            replayed=replayed,
-            crosscheck=check.objective,
-            crosscheck_gap=gap,
-            success=success,
-            status=sol.status,
-            message=message,
-            method=sol.method,
-            controls=np.asarray(sol.u).tolist(),
-            iterations=sol.iterations,
-            solve_seconds=sol.wall_time,
+            seed=seed,
+            objective=float(run.objective),
+            replayed=float(run.replayed),
+            crosscheck=float(run.check_value),
+            crosscheck_gap=float(run.check_gap),
+            success=status == "certified",
+            status=status,
+            solver_status=run.solver_status,
+            message=run.message,
+            method=run.method,
+            check=run.check,
+            violation=float(violation),
+            controls=np.asarray(run.controls, dtype=float).tolist(),
+            iterations=int(run.iterations),
+            solve_seconds=float(run.solve_seconds),
+            wall_seconds=time.monotonic() - clock.t0,
             version=ocp_envs.__version__,
             created=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
         )
@@ -150,9 +677,18 @@ def solve_reference(env_id: str, solver: str = "ipopt", **env_kwargs: Any) -> Re
 
 
 def certified_reference(
-    env_id: str, use_cache: bool = True, solver: str = "ipopt", **env_kwargs: Any
+    env_id: str,
+    use_cache: bool = True,
+    solver: str = "ipopt",
+    *,
+    seed: int = 0,
+    time_limit: float | None = None,
+    max_iter: int | None = None,
+    progress: Callable[[str], None] | None = None,
+    **env_kwargs: Any,
 ) -> Reference:
-    """The certified optimum of an env configuration, from the cache when it is there.
+    """The certified optimum of an env configuration, from the cache when it is there
+    (arguments as :func:`solve_reference`'s).
 
     A cached entry is used only if it was certified; a corrupt cache file is recomputed.
     """
@@ -160,19 +696,158 @@ def certified_reference(
     env = gym.make(env_id, **env_kwargs)
     fingerprint = env.unwrapped.problem.fingerprint()
     env.close()
-    path = cache_dir() / f"{env_id.replace('/', '__')}-{_key(env_id, env_kwargs, fingerprint)}.json"
+    key = _key(env_id, env_kwargs, int(seed), fingerprint)
+    path = cache_dir() / f"{env_id.replace('/', '__')}-{key}.json"
     if use_cache and path.is_file():
         try:
             data = json.loads(path.read_text())
             ref = Reference(**data)
             if ref.success:
+                if progress is not None:
+                    progress(f"read from the cache: {path}")
                 return ref
         except (ValueError, TypeError):
             pass  # unreadable: recompute and overwrite
-    ref = solve_reference(env_id, solver=solver, **env_kwargs)
+    ref = solve_reference(
+        env_id,
+        solver=solver,
+        seed=seed,
+        time_limit=time_limit,
+        max_iter=max_iter,
+        progress=progress,
+        **env_kwargs,
+    )
     if use_cache and ref.success:
         path.parent.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile("w", dir=path.parent, delete=False, suffix=".tmp") as fh:
             json.dump(asdict(ref), fh, indent=1)
         os.replace(fh.name, path)  # atomic: a killed run leaves no half-written cache
     return ref
+
+
+# ---- a hard time limit: the solve in a child process ---------------------------------------------
+def _child(queue: Any, env_id: str, env_kwargs: dict[str, Any], options: dict[str, Any]) -> None:
+    try:
+        ref = certified_reference(
+            env_id, progress=lambda s: queue.put(("progress", s)), **options, **env_kwargs
+        )
+        queue.put(("result", asdict(ref)))
+    except Exception as exc:  # reported by the parent as "solver failed"
+        queue.put(("error", f"{type(exc).__name__}: {exc}"))
+
+
+def _stub_reference(
+    env_id: str, env_kwargs: dict[str, Any], seed: int, status: str, message: str, seconds: float
+) -> Reference:
+    nan = math.nan
+    return Reference(
+        env_id=env_id,
+        env_kwargs=dict(env_kwargs),
+        seed=seed,
+        objective=nan,
+        replayed=nan,
+        crosscheck=nan,
+        crosscheck_gap=nan,
+        success=False,
+        status=status,
+        solver_status="not finished",
+        message=message,
+        method="",
+        check="no cross-check",
+        violation=nan,
+        controls=[],
+        iterations=0,
+        solve_seconds=nan,
+        wall_seconds=seconds,
+        version=ocp_envs.__version__,
+        created=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+    )
+
+
+def solve_limited(
+    env_id: str,
+    env_kwargs: dict[str, Any] | None = None,
+    *,
+    seed: int = 0,
+    solver: str = "ipopt",
+    time_limit: float = DEFAULT_TIME_LIMIT,
+    max_iter: int | None = None,
+    use_cache: bool = True,
+    progress: Callable[[str], None] | None = None,
+    grace: float | None = None,
+) -> Reference:
+    """:func:`certified_reference` in a child process (``spawn``) that is stopped once
+    ``time_limit + grace`` seconds have passed, whatever it is doing (building an NLP, a solver
+    without an iteration callback): the call returns by then. Within the limit the child stops
+    its solves itself (status, iterations); if it has to be killed, ``status`` is ``stopped at
+    the time limit (N s) ...`` with the last progress line. ``grace`` defaults to
+    ``max(10 s, 10 %)`` (the child's start-up and its last phase). ``progress`` gets the
+    child's progress lines."""
+    import multiprocessing as mp
+    import queue as queue_mod
+
+    from ocp_envs.core.validation import check_number
+
+    env_kwargs = dict(env_kwargs or {})
+    time_limit = check_number("time_limit", time_limit, 0.0, 1e7, low_open=True)
+    grace = max(10.0, 0.1 * time_limit) if grace is None else float(grace)
+    t0 = time.monotonic()
+    ctx = mp.get_context("spawn")
+    q = ctx.Queue()
+    options = {
+        "use_cache": use_cache,
+        "solver": solver,
+        "seed": seed,
+        "time_limit": time_limit,
+        "max_iter": max_iter,
+    }
+    proc = ctx.Process(target=_child, args=(q, env_id, env_kwargs, options), daemon=True)
+    proc.start()
+    last = "starting"
+    try:
+        while True:
+            left = t0 + time_limit + grace - time.monotonic()
+            try:
+                kind, payload = q.get(timeout=max(0.05, min(0.5, left)))
+            except queue_mod.Empty:
+                if left <= 0:
+                    proc.kill()
+                    return _stub_reference(
+                        env_id,
+                        env_kwargs,
+                        seed,
+                        f"stopped at the time limit ({time_limit:g} s), killed during: {last}",
+                        "the solve did not stop by itself; killed",
+                        time.monotonic() - t0,
+                    )
+                if not proc.is_alive() and q.empty():
+                    return _stub_reference(
+                        env_id,
+                        env_kwargs,
+                        seed,
+                        f"solver failed: the solve process exited with code {proc.exitcode}",
+                        f"last: {last}",
+                        time.monotonic() - t0,
+                    )
+                continue
+            if kind == "progress":
+                last = payload
+                if progress is not None:
+                    progress(payload)
+            elif kind == "result":
+                return Reference(**payload)
+            else:
+                return _stub_reference(
+                    env_id,
+                    env_kwargs,
+                    seed,
+                    f"solver failed: {payload}",
+                    payload,
+                    time.monotonic() - t0,
+                )
+    finally:
+        proc.join(timeout=2)  # after its result the child exits by itself
+        if proc.is_alive():
+            proc.kill()
+            proc.join(timeout=5)
+        q.close()

@@ -193,9 +193,9 @@ class DirectCollocation(Transcription):
         self._register_final_time()
         return -pr.task.sign * J
 
-    def _guess(self, x0, p, w, r) -> np.ndarray:
+    def _guess(self, x0, p, w, r, u=None) -> np.ndarray:
         m, b = self.problem.model, self.nlp_builder
-        w0 = super()._guess(x0, p, w, r)
+        w0 = super()._guess(x0, p, w, r, u)
         xs = b.extract("x", w0)
         d, M = self.degree, self.elements
         tau = collocation_coefficients(d, self.scheme)[0]

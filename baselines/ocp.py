@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -50,6 +50,8 @@ class OCPSolution:
         nlp_size: ``{"variables": n, "constraints": m}``.
         stats: the solver's full statistics.
         t_points, x_points, u_points: states / controls at every collocation point (if any).
+        violation: the largest violation of a constraint or a variable bound at the returned
+            point, unscaled (``nan`` on a hard failure): how far from feasible a solve stopped.
     """
 
     success: bool
@@ -69,6 +71,7 @@ class OCPSolution:
     x_points: np.ndarray | None = None
     u_points: np.ndarray | None = None
     raw: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    violation: float = math.nan
 
     def __str__(self) -> str:
         return (
@@ -312,6 +315,173 @@ def iterations_of(stats: Mapping[str, Any]) -> int:
     return int(it or 0)
 
 
+def max_violation(
+    w: np.ndarray, g: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, lbg: np.ndarray, ubg: np.ndarray
+) -> float:
+    """The largest violation of a bound ``lbx <= w <= ubx`` or a constraint ``lbg <= g <= ubg``
+    (0 if feasible, ``nan`` if a value is not finite)."""
+    w, g = np.asarray(w, dtype=float).ravel(), np.asarray(g, dtype=float).ravel()
+    if not (np.all(np.isfinite(w)) and np.all(np.isfinite(g))):
+        return math.nan
+    out = 0.0
+    for v, lo, hi in ((w, lbx, ubx), (g, lbg, ubg)):
+        if v.size:
+            out = max(out, float(np.max(np.maximum(np.asarray(lo) - v, v - np.asarray(hi)))))
+    return max(out, 0.0)
+
+
+# ---- limits and progress of the solves ---------------------------------------------------------
+MONITORED_SOLVERS = ("ipopt", "sqp-qrqp", "sqp-osqp")
+"""The solvers that call CasADi's ``iteration_callback`` (and so obey a :class:`SolveMonitor`)."""
+
+
+class SolveMonitor:
+    """Limits and progress for the NLP solves that the transcriptions run while it is active
+    (``with monitoring(monitor): ...``), whichever code drives them.
+
+    A transcription *built* while a monitor is active gets an iteration callback (CasADi's
+    ``iteration_callback``; Ipopt and ``sqpmethod`` call it after every iteration) that asks the
+    monitor that is active *at solve time* whether to stop: after ``max_iter`` iterations of
+    one solve, or once ``time.monotonic()`` passes ``deadline``. A stopped solve returns with
+    status ``Maximum_Iterations_Exceeded`` or ``Maximum_WallTime_Exceeded`` (Ipopt's names for
+    the same conditions) and ``success = False``. Solvers built without a monitor, or by code
+    that calls ``casadi.nlpsol`` itself, are not limited (their own iteration limits hold).
+
+    ``progress`` (e.g. a print to stderr) gets a line at most every ``interval`` seconds while
+    a solve runs (iteration, objective, largest constraint violation) and one when it ends.
+
+    Attributes: ``stopped`` (``"time"``, ``"iterations"`` or ``None``: what stopped the last
+    solve), ``iterations`` (of every monitored solve, summed), ``last`` (``(transcription, args,
+    solution)`` of the last solve: what :meth:`Transcription.min_violation` needs), ``history``
+    (``(transcription, solution)`` of every monitored solve, in order).
+    """
+
+    def __init__(
+        self,
+        deadline: float | None = None,
+        max_iter: int | None = None,
+        progress: Callable[[str], None] | None = None,
+        interval: float = 1.0,
+        label: str = "",
+    ):
+        self.deadline = deadline
+        self.max_iter = max_iter
+        self.progress = progress
+        self.interval = interval
+        self.label = label
+        self.stopped: str | None = None
+        self.iterations = 0
+        self.last: tuple[Transcription, dict[str, Any], OCPSolution] | None = None
+        self.history: list[tuple[Transcription, OCPSolution]] = []
+        self._name = ""
+        self._k = 0
+        self._bounds: tuple[np.ndarray, ...] | None = None
+        self._printed = 0.0
+        self._solve_t0 = 0.0
+
+    def say(self, text: str) -> None:
+        if self.progress is not None:
+            self.progress(text)
+
+    def begin(self, name: str, bounds: tuple[np.ndarray, ...], sign: float = -1.0) -> None:
+        """A solve of ``name`` starts; ``bounds`` = ``(lbx, ubx, lbg, ubg)``; the objective
+        shown is ``-sign`` times the NLP's (``sign = 1`` for a maximised task)."""
+        self._name, self._k, self._bounds, self._sign = name, -1, bounds, sign
+        self.stopped = None
+        self._solve_t0 = self._printed = time.monotonic()
+
+    def iteration(self, w: np.ndarray, f: float, g: np.ndarray) -> bool:
+        """Called after every iteration (the first call is iteration 0, the initial point, as
+        Ipopt counts); True stops the solver."""
+        self._k += 1
+        now = time.monotonic()
+        if self.progress is not None and now - self._printed >= self.interval:
+            self._printed = now
+            viol = max_violation(w, g, *self._bounds) if self._bounds else math.nan
+            self.say(
+                f"{self.label}{self._name}: iteration {self._k}, objective {-self._sign * f:.8g}, "
+                f"constraint violation {viol:.1e} ({now - self._solve_t0:.1f} s)"
+            )
+        if self.max_iter is not None and self._k >= self.max_iter:
+            self.stopped = "iterations"
+        elif self.deadline is not None and now >= self.deadline:
+            self.stopped = "time"
+        return self.stopped is not None
+
+    def end(self, tr: Transcription, args: dict[str, Any], sol: OCPSolution) -> OCPSolution:
+        """The solve ended: its status says what stopped it; it is ``last``."""
+        if self.stopped is not None and not sol.success:
+            sol.status = _stop_status(self.stopped)
+            sol.iterations = max(sol.iterations, self._k)
+            what = "time limit" if self.stopped == "time" else f"iteration limit ({self.max_iter})"
+            sol.message = f"{sol.method}: stopped at the {what} after {sol.iterations} iterations"
+        self.iterations += sol.iterations
+        self.last = (tr, args, sol)
+        self.history.append((tr, sol))
+        self.say(
+            f"{self.label}{sol.method}: {sol.status} after {sol.iterations} iterations, "
+            f"objective {sol.objective:.10g}, constraint violation {sol.violation:.1e} "
+            f"({time.monotonic() - self._solve_t0:.1f} s)"
+        )
+        return sol
+
+
+_MONITOR: SolveMonitor | None = None
+
+
+def _stop_status(stopped: str) -> str:
+    return "Maximum_WallTime_Exceeded" if stopped == "time" else "Maximum_Iterations_Exceeded"
+
+
+class monitoring:
+    """``with monitoring(monitor):`` makes ``monitor`` the active :class:`SolveMonitor`."""
+
+    def __init__(self, monitor: SolveMonitor | None):
+        self.monitor = monitor
+
+    def __enter__(self) -> SolveMonitor | None:
+        global _MONITOR
+        self._previous = _MONITOR
+        _MONITOR = self.monitor
+        return self.monitor
+
+    def __exit__(self, *exc: Any) -> None:
+        global _MONITOR
+        _MONITOR = self._previous
+
+
+class _IterationHook(ca.Callback):
+    """CasADi ``iteration_callback`` that forwards each iteration to the active monitor."""
+
+    def __init__(self, name: str, n: int, m: int, n_p: int):
+        ca.Callback.__init__(self)
+        self._sizes = {"x": n, "f": 1, "g": m, "lam_x": n, "lam_g": m, "lam_p": n_p}
+        self.construct(name, {})
+
+    def get_n_in(self) -> int:
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self) -> int:
+        return 1
+
+    def get_name_in(self, i: int) -> str:
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i: int) -> str:
+        return "ret"
+
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
+        return ca.Sparsity.dense(self._sizes[ca.nlpsol_out(i)], 1)
+
+    def eval(self, arg: list) -> list:
+        mon = _MONITOR
+        if mon is None:
+            return [0]
+        w = np.array(arg[0], dtype=float).ravel()
+        g = np.array(arg[2], dtype=float).ravel()
+        return [1 if mon.iteration(w, float(arg[1]), g) else 0]
+
+
 class Transcription:
     """Base of the transcriptions: one parametric NLP, built once, solved many times.
 
@@ -375,13 +545,15 @@ class Transcription:
         b = self.nlp_builder
         nlp = {"x": ca.vertcat(*b.w), "f": f, "g": ca.vertcat(*b.g), "p": self.P}
         self.nlp_size = {"variables": b.n, "constraints": len(b.lbg)}
-        self._solver = nlpsol(
-            f"{self.method}_{m.name}",
-            solver,
-            nlp,
-            solver_options_for(self, solver_options),
-            b.equality,
-        )
+        self._nlp = nlp  # kept for min_violation
+        self._phase1: tuple | None = None  # (solver, lbg, ubg, g of the inequalities)
+        options = solver_options_for(self, solver_options)
+        self._hook = None
+        if _MONITOR is not None and solver in MONITORED_SOLVERS:
+            # limits and progress of a SolveMonitor (see there); the hook must outlive the solver
+            self._hook = _IterationHook(f"monitor_{m.name}", b.n, len(b.lbg), self.P.numel())
+            options["iteration_callback"] = self._hook
+        self._solver = nlpsol(f"{self.method}_{m.name}", solver, nlp, options, b.equality)
         self.build_time = time.perf_counter() - t_build
         self._lbw, self._ubw = np.array(b.lbw), np.array(b.ubw)
         self._w0 = np.array(b.w0)
@@ -391,11 +563,22 @@ class Transcription:
     def _build(self) -> ca.SX:
         raise NotImplementedError
 
-    def _guess(self, x0: np.ndarray, p: np.ndarray, w: np.ndarray, r: np.ndarray) -> np.ndarray:
-        """States on the grid from simulating a constant feasible control, that control on
-        every interval (what node-based transcriptions need; collocation adds its points)."""
+    def _guess(
+        self,
+        x0: np.ndarray,
+        p: np.ndarray,
+        w: np.ndarray,
+        r: np.ndarray,
+        u: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """States on the grid from simulating a constant feasible control (or the controls
+        ``u``, shape ``(N, nu)``), those controls on every interval (what node-based
+        transcriptions need; collocation adds its points)."""
         b = self.nlp_builder
-        u = np.tile(control_guess(self.problem), (self.N, 1))
+        if u is None:
+            u = np.tile(control_guess(self.problem), (self.N, 1))
+        lo, hi = self.problem.model.control_bounds
+        u = np.clip(np.asarray(u, dtype=float).reshape(self.N, self.problem.model.nu), lo, hi)
         if self._guess_step is None:
             step = guess_step(self.problem)
             self._guess_step = (step, step.mapaccum(self.N))
@@ -406,6 +589,21 @@ class Transcription:
         for k, idx in enumerate(b.index("u")):
             w0[idx] = np.tile(u[k], idx.size // u.shape[1]) if u.shape[1] else w0[idx]
         return w0
+
+    def guess_from_controls(
+        self,
+        u: np.ndarray,
+        x0: np.ndarray | Sequence[float] | None = None,
+        parameters: Any = None,
+        signals: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> np.ndarray:
+        """A primal starting point for :meth:`solve` (``guess``): the controls ``u`` (shape
+        ``(N, nu)``, clipped to their bounds) and the states of their RK4 simulation from
+        ``x0`` (default: the task's), with ``parameters`` (default: nominal)."""
+        x0 = self.problem.x0 if x0 is None else np.asarray(x0, dtype=float).ravel()
+        p = self.resolve_parameters(parameters)
+        w, r = signals if signals is not None else signal_grid(self.problem, self.grid())
+        return self._guess(x0, p, np.asarray(w), np.asarray(r), u)
 
     def _points(self, wopt: np.ndarray, tf: float) -> dict[str, np.ndarray | None]:
         return {"t_points": None, "x_points": None, "u_points": None}
@@ -500,8 +698,80 @@ class Transcription:
         args["x0"] = np.clip(args["x0"], lbw, ubw)
         if lam is not None:
             args["lam_x0"], args["lam_g0"] = lam
+        mon = _MONITOR  # records the solve; it can stop it only through the hook
+        if mon is not None:
+            mon.begin(self.name, (lbw, ubw, self._lbg, self._ubg), self.problem.task.sign)
         res, stats, message, seconds = run_solver(self._solver, args, self.name)
-        return self._solution(res, stats, message, seconds)
+        sol = self._solution(res, stats, message, seconds)
+        if res is not None:
+            sol.violation = max_violation(res["x"], res["g"], lbw, ubw, self._lbg, self._ubg)
+        return mon.end(self, args, sol) if mon is not None else sol
+
+    def min_violation(
+        self, args: Mapping[str, Any], start: np.ndarray | None = None
+    ) -> tuple[float, str, int]:
+        """How close to feasible the NLP of a solve with ``args`` (:meth:`solve`'s, e.g. from
+        ``SolveMonitor.last``) can get: the minimum over the decision variables (their bounds
+        and the equality constraints kept: initial state, dynamics) of the largest violation of
+        an inequality constraint (path, terminal), by the phase-1 NLP ``min sum(s)`` subject to
+        ``lbg - s <= g <= ubg + s``, ``s >= 0`` (Ipopt, from ``start``, default ``args["x0"]``;
+        built on first use).
+
+        Returns ``(largest violation at its optimum, Ipopt status, iterations)``: a violation
+        above the tolerance with status ``Solve_Succeeded`` certifies (to local optimality) that
+        no point meets the inequality constraints; ``Infeasible_Problem_Detected`` says that not
+        even the bounds and the equalities hold together.
+        """
+        lbg, ubg, n = self._lbg, self._ubg, self.nlp_builder.n
+        ineq = np.flatnonzero(lbg != ubg).tolist()
+        eq = np.flatnonzero(lbg == ubg).tolist()
+        if self._phase1 is None:
+            x, g, P = self._nlp["x"], self._nlp["g"], self._nlp["p"]
+            s = ca.SX.sym("s", len(ineq))
+            gi = g[ineq] if ineq else ca.SX(0, 1)
+            nlp = {
+                "x": ca.vertcat(x, s),
+                "f": ca.sum1(s) if ineq else ca.SX(0.0),
+                "g": ca.vertcat(g[eq] if eq else ca.SX(0, 1), gi - s, gi + s),
+                "p": P,
+            }
+            opts = solver_options("ipopt", {"ipopt.max_iter": 500}, 1e-9)
+            name = f"phase1_{self.problem.model.name}"
+            if _MONITOR is not None:
+                self._phase1_hook = _IterationHook(
+                    name, n + len(ineq), len(eq) + 2 * len(ineq), P.numel()
+                )
+                opts["iteration_callback"] = self._phase1_hook
+            lo = np.concatenate([lbg[eq], np.full(len(ineq), -math.inf), lbg[ineq]])
+            hi = np.concatenate([ubg[eq], ubg[ineq], np.full(len(ineq), math.inf)])
+            g_fn = ca.Function("g", [x, P], [gi])
+            self._phase1 = (ca.nlpsol(name, "ipopt", nlp, opts), lo, hi, g_fn)
+        solver, lo, hi, g_fn = self._phase1
+        lbx, ubx = np.asarray(args["lbx"], dtype=float), np.asarray(args["ubx"], dtype=float)
+        w0 = np.clip(np.asarray(args["x0"] if start is None else start, dtype=float), lbx, ubx)
+        g0 = np.array(g_fn(w0, args["p"]), dtype=float).ravel()
+        s0 = np.maximum(0.0, np.maximum(g0 - ubg[ineq], lbg[ineq] - g0))
+        call = {
+            "x0": np.concatenate([w0, s0]),
+            "lbx": np.concatenate([lbx, np.zeros(len(ineq))]),
+            "ubx": np.concatenate([ubx, np.full(len(ineq), math.inf)]),
+            "lbg": lo,
+            "ubg": hi,
+            "p": args["p"],
+        }
+        mon = _MONITOR if getattr(self, "_phase1_hook", None) is not None else None
+        name = f"min-violation[{self.name}]"
+        if mon is not None:
+            mon.begin(name, (call["lbx"], call["ubx"], lo, hi))
+        res, stats, _, _ = run_solver(solver, call, name)
+        status = str(stats.get("return_status", "error"))
+        if mon is not None and mon.stopped is not None:
+            status = _stop_status(mon.stopped)
+        it = iterations_of(stats)
+        value = math.nan if res is None else float(np.max(res["x"][n:], initial=0.0))
+        if mon is not None:
+            mon.say(f"{mon.label}{name}: {status} after {it} iterations, violation {value:.3g}")
+        return value, status, it
 
     def _solution(self, res, stats, message, seconds) -> OCPSolution:
         m, b = self.problem.model, self.nlp_builder

@@ -49,17 +49,45 @@ def parse_env_args(pairs: Sequence[str] | None) -> dict:
     return out
 
 
+SOLVE_EXIT_CODES = {"certified": 0, "not certified": 1, "infeasible": 3, "limit": 4, "failed": 5}
+"""``ocp-envs solve``'s exit status by outcome (2: bad arguments)."""
+
+
 def _cmd_solve(args: argparse.Namespace) -> int:
-    from baselines.certified import cache_dir, certified_reference
+    import gymnasium as gym
+
+    from baselines.certified import cache_dir, solve_limited
+    from baselines.ocp import SOLVERS
+    from ocp_envs.registry import get_info
 
     kwargs = parse_env_args(args.arg)
-    ref = certified_reference(
-        args.env_id, use_cache=not args.no_cache, solver=args.solver, **kwargs
+    get_info(args.env_id)
+    if args.solver not in SOLVERS:
+        raise ValueError(
+            f"--solver {args.solver!r} is not supported; allowed: {', '.join(SOLVERS)}"
+        )
+    if not args.time_limit > 0:
+        raise ValueError(f"--time-limit {args.time_limit:g} must be > 0 seconds")
+    if args.max_iter is not None and args.max_iter < 1:
+        raise ValueError(f"--max-iter {args.max_iter} must be >= 1")
+    if args.seed < 0:
+        raise ValueError(f"--seed {args.seed} must be >= 0")
+    gym.make(args.env_id, **kwargs).close()  # a bad --arg fails here, in one line
+    progress = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
+    ref = solve_limited(
+        args.env_id,
+        kwargs,
+        seed=args.seed,
+        solver=args.solver,
+        time_limit=args.time_limit,
+        max_iter=args.max_iter,
+        use_cache=not args.no_cache,
+        progress=progress,
     )
     print(ref)
     if not args.no_cache and ref.success:
         print(f"cached in {cache_dir()}")
-    return 0 if ref.success else 1
+    return SOLVE_EXIT_CODES[ref.outcome]
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
@@ -179,7 +207,14 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("list", help="print every registered env")
     p.set_defaults(func=_cmd_list)
-    p = sub.add_parser("solve", help="compute (or read from the cache) an env's certified optimum")
+    p = sub.add_parser(
+        "solve",
+        help="compute (or read from the cache) an env's certified optimum",
+        description="Compute (or read from the cache) the certified optimum of an env "
+        "configuration; progress goes to stderr, the result and its status line to stdout.",
+        epilog="exit status: 0 certified, 1 not certified (replay or cross-check), 2 bad "
+        "arguments, 3 infeasible, 4 stopped at the time or iteration limit, 5 solver failed",
+    )
     p.add_argument("env_id", help="e.g. ocp_envs/BatchReactor-v0")
     p.add_argument(
         "--arg",
@@ -187,8 +222,24 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="NAME=VALUE",
         help="env argument (repeatable), e.g. --arg n_steps=100",
     )
+    p.add_argument("--seed", type=int, default=0, help="the episode reset(seed) (default 0)")
     p.add_argument("--solver", default="ipopt", help="NLP solver (ipopt, fatrop, sqp-qrqp, ...)")
     p.add_argument("--no-cache", action="store_true", help="recompute, do not read or write")
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        default=120.0,
+        metavar="SECONDS",
+        help="wall-clock limit of the whole solve, checks included (default 120)",
+    )
+    p.add_argument(
+        "--max-iter",
+        type=int,
+        metavar="N",
+        help="iteration limit of each optimisation solve (default: the solver's own; the "
+        "minimum-violation diagnosis of a failed solve keeps its 500)",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=_cmd_solve)
     p = sub.add_parser("train", help="train an RL agent (stable-baselines3) on an env")
     p.add_argument("env_id")

@@ -3,10 +3,22 @@
 from __future__ import annotations
 
 import json
+import time
 
+import gymnasium as gym
+import numpy as np
 import pytest
 
-from baselines.certified import cache_dir, certified_reference
+from baselines.certified import (
+    COLLOCATION_VARIABLES,
+    RESTART_RTOL,
+    cache_dir,
+    certified_reference,
+    collocation_elements,
+    replay,
+    solve_limited,
+    solve_reference,
+)
 from ocp_envs.cli import main
 
 ID = "ocp_envs/BatchReactor-v0"
@@ -44,3 +56,99 @@ def test_cli_solve(capsys):
     assert "must look like name=value" in capsys.readouterr().err
     assert main(["solve", "ocp_envs/Nope-v0"]) == 2
     assert "unknown env id" in capsys.readouterr().err
+
+
+# ---- limits, verdicts and the cross-check that scales (issue 9, section 4) -----------------------
+def test_status_is_the_reason_for_a_degenerate_rate(capsys):
+    """p1 = 1e300: the shooting solve converges (J = 1) but the collocation cross-check
+    overflows; the status says so instead of showing the solver's Solve_Succeeded."""
+    ref = solve_reference(ID, p1=1e300)
+    assert ref.solver_status == "Solve_Succeeded"
+    assert not ref.success and ref.outcome == "not certified"
+    assert ref.status.startswith("not certified: cross-check")
+    assert main(["solve", ID, "--arg", "p1=1e300", "--quiet"]) == 1
+    out = capsys.readouterr().out
+    assert "status: not certified: cross-check" in out
+    assert "status: certified" not in out
+
+
+def test_iteration_limit_stops_with_a_clear_status(capsys):
+    ref = solve_reference(ID, max_iter=3)
+    assert ref.outcome == "limit" and not ref.success
+    assert ref.status.startswith("stopped at the iteration limit (3) after 3 iterations")
+    assert ref.solver_status == "Maximum_Iterations_Exceeded" and ref.iterations == 3
+    assert main(["solve", ID, "--max-iter", "3", "--no-cache"]) == 4
+    captured = capsys.readouterr()
+    assert "status: stopped at the iteration limit (3)" in captured.out
+    assert "shooting/ipopt: Maximum_Iterations_Exceeded after 3 iterations" in captured.err
+
+
+def test_time_limit_stops_the_solver_and_the_process():
+    # in-process: the monitor stops Ipopt at its first iteration once the deadline has passed
+    ref = solve_reference(ID, n_steps=200, time_limit=1e-3)
+    assert ref.outcome == "limit"
+    assert ref.status.startswith("stopped at the time limit (0.001 s) after 0 iterations")
+    assert ref.solver_status == "Maximum_WallTime_Exceeded"
+    # a phase that cannot stop by itself (building the robot's NLP takes seconds): the child
+    # process is killed at the limit, and the status says where it was
+    t0 = time.monotonic()
+    ref = solve_limited("ocp_envs/ManutecR3MinEnergy-v0", time_limit=1.5, grace=0.0)
+    assert time.monotonic() - t0 < 10
+    assert ref.outcome == "limit" and not ref.success
+    assert ref.status.startswith("stopped at the time limit (1.5 s), killed during:")
+
+
+def test_infeasible_payload_is_reported_infeasible_quickly(capsys):
+    """Manutec r3 minimum energy in 0.53 s with a 15 kg payload is infeasible (the env's docs:
+    feasible up to about 5 kg); it used to run for over an hour."""
+    t0 = time.monotonic()
+    argv = ["solve", "ocp_envs/ManutecR3MinEnergy-v0", "--arg", "payload=15"]
+    assert main([*argv, "--max-iter", "30", "--time-limit", "60"]) == 3
+    assert time.monotonic() - t0 < 60
+    captured = capsys.readouterr()
+    status = captured.out.splitlines()[-1]
+    assert status.startswith("status: infeasible: Maximum_Iterations_Exceeded")
+    v = float(status.split("violation below ")[1].split()[0])
+    assert v > 0.1  # the terminal target distance stays far from its set
+    assert "minimum-violation solve" in captured.err  # progress names the phase
+
+
+def test_cross_check_scales_to_long_horizons():
+    problem = gym.make(ID).unwrapped.problem
+    assert collocation_elements(problem, 20, COLLOCATION_VARIABLES) == 4
+    assert collocation_elements(problem, 3000, COLLOCATION_VARIABLES) == 2
+    assert collocation_elements(problem, 6000, COLLOCATION_VARIABLES) == 1
+    assert collocation_elements(problem, 100_000, COLLOCATION_VARIABLES) is None
+    # beyond the collocation budget the check is the restart from another guess, and agrees
+    small = solve_reference(ID, n_steps=200)
+    long = solve_reference(ID, n_steps=200, collocation_variables=1000)
+    assert small.check.startswith("collocation cross-check") and small.success
+    assert long.check.startswith("restart cross-check") and long.success
+    assert long.status == "certified" and long.crosscheck_gap <= RESTART_RTOL
+    assert long.replayed == pytest.approx(small.replayed, abs=1e-12)
+
+
+def test_rig_short_episode_is_certified_by_its_episode_nlp():
+    """The rig's non-smooth map: solve uses its episode NLP and the restart cross-check (the
+    collocation cross-check took minutes at 0.1 s of rig time)."""
+    ref = solve_reference("ocp_envs/HydraulicRigSine-v0", duration=0.2, time_limit=60)
+    assert ref.status == "certified", ref.status
+    assert ref.check.startswith("restart cross-check") and ref.crosscheck_gap <= RESTART_RTOL
+    assert ref.method.startswith("rig episode NLP")
+    assert len(ref.controls) == 200 and ref.wall_seconds < 60
+    env = gym.make("ocp_envs/HydraulicRigSine-v0", duration=0.2)
+    assert replay(env, np.array(ref.controls)) == pytest.approx(ref.replayed, rel=1e-12)
+
+
+def test_cli_solve_rejects_bad_arguments_in_one_line(capsys):
+    rig = "ocp_envs/HydraulicRigSine-v0"
+    for argv, text in (
+        (["--arg", "duration=abc"], "duration must be a real number"),
+        (["--arg", "nope=1"], "unexpected keyword argument 'nope'"),
+        (["--time-limit", "0"], "--time-limit 0 must be > 0"),
+        (["--max-iter", "0"], "--max-iter 0 must be >= 1"),
+        (["--solver", "foo"], "--solver 'foo' is not supported"),
+    ):
+        assert main(["solve", rig, *argv]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith("ocp-envs: error:") and text in err and "\n" not in err
