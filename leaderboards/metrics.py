@@ -5,19 +5,45 @@ For each (env, split, entry):
 - ``mean``: mean objective ``J`` over all episodes (and training seeds);
 - ``ci95``: half-width of the 95 % t-interval of the mean; across training-seed means for
   learned entries (3 seeds), across episodes otherwise;
-- ``score``: ``100 (J - J_random) / (J* - J_random)``, with ``J*`` the certified optimum of the
-  env's own discretised objective (on the robustness split: the mean of each perturbed plant's
-  own optimum) and ``J_random`` the random policy's mean on the same split;
-- ``gap``: optimality gap ``|J* - J| / |J*|``;
+- ``score``: the normalised score, defined below; at most 100 for every entry;
+- ``gap``: optimality gap ``|J* - J| / |J*|`` of the means (``J*`` the mean reference);
 - ``max_violation``, ``integrated_violation`` (mean per episode) and ``share_violating``
-  (episodes whose largest violation exceeds :data:`VIOLATION_TOL`);
+  (episodes whose largest violation exceeds :data:`VIOLATION_TOL`); an entry with
+  ``share_violating > 0`` is *infeasible*;
+- ``share_beats_reference``: the share of the entry's feasible episodes on which it does better
+  than that episode's reference ``J*_i`` (by more than :data:`REFERENCE_TOL` score points): the
+  reference is then not optimal there, and the entry is flagged, not rewarded;
 - ``step_ms_median``, ``step_ms_p95``: controller compute time per control step;
 - ``train_env_steps``, ``train_seconds``: training cost of learned entries (mean over seeds).
 
-Ranking: entries without any violating episode first, by descending score; then the entries
-that violate a constraint (an infeasible entry may have a "better" objective, e.g. a robot that
-saves energy by never reaching its target), by ascending share of violating episodes, then by
-score.
+Score. Every episode ``i`` (one evaluation seed, one training seed) is normalised against its
+own references: ``J*_i``, the certified optimum of that episode's plant (the env's own
+discretised objective; on the robustness split, the optimum of the episode's perturbed plant),
+and ``J_rand,i``, the random policy's objective on the same episode (same split and seed; the
+mean over the random policy's training seeds, if it has several). The scale of an env is
+declared by its suite (``Suite.score_scale`` in :mod:`leaderboards.suites`):
+
+- ``linear``, for envs whose costs are of one order:
+  ``s_i = 100 (J_i - J_rand,i) / (J*_i - J_rand,i)``;
+- ``log``, for positive costs that span decades (the rig's tracking errors, where a linear
+  scale against a random floor three to five decades above the optimum puts every sensible
+  controller at 100.00):
+  ``s_i = 100 (ln J_i - ln J_rand,i) / (ln J*_i - ln J_rand,i)``.
+
+Both are 100 at the optimum and 0 at the random policy, whichever the objective's sense (the
+direction of "better" is the one from ``J_rand,i`` to ``J*_i``). Each ``s_i`` is capped at
+100 (``J_i`` at or beyond ``J*_i``, ``J_i <= 0`` on the log scale included) and the entry's
+score is the mean of its capped ``s_i``, so no entry scores above 100. Uncapped, an entry
+could score above 100 in two ways, neither of which earns it points: by violating a
+constraint (e.g. a robot that saves energy by never reaching its target: marked infeasible
+and ranked after the feasible entries), or feasibly, which means the reference is not optimal
+on that episode (counted in ``share_beats_reference``). A score is NaN where an episode has
+no random-policy row or its references make the scale undefined (``J*_i = J_rand,i``; on the
+log scale a non-positive ``J*_i`` or ``J_rand,i``).
+
+Ranking: feasible entries (no violating episode) first, by descending score, then by ascending
+gap; then the infeasible ones (an infeasible entry may have a "better" objective), by
+ascending share of violating episodes, then by score.
 """
 
 from __future__ import annotations
@@ -26,13 +52,27 @@ import math
 from collections import defaultdict
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from scipy import stats
 
 VIOLATION_TOL = 1e-9
 """A constraint value above this counts as violated (rounding noise below it does not)."""
+
+REFERENCE_TOL = 1e-6
+"""Score points above 100 that a feasible episode must exceed to count as beating ``J*_i``."""
+
+Scale = Literal["linear", "log"]
+SCALES: tuple[Scale, ...] = ("linear", "log")
+CAP = 100.0
+"""The highest score of an episode, and so of an entry: the certified optimum's."""
+
+SCORE_FORMULAS: dict[Scale, str] = {
+    "linear": "s_i = 100 (J_i − J_rand,i) / (J*_i − J_rand,i)",
+    "log": "s_i = 100 (ln J_i − ln J_rand,i) / (ln J*_i − ln J_rand,i)",
+}
+"""The per-episode score of each scale, as the report prints it."""
 
 
 @dataclass(frozen=True)
@@ -56,6 +96,26 @@ class Score:
     step_ms_p95: float
     train_env_steps: float | None
     train_seconds: float | None
+    scale: Scale = "linear"
+    share_beats_reference: float = 0.0
+
+    @property
+    def feasible(self) -> bool:
+        """No episode violates a constraint (beyond :data:`VIOLATION_TOL`)."""
+        return self.share_violating == 0.0
+
+    @property
+    def status(self) -> str:
+        """``feasible``, or why the score must be read with care."""
+        notes = []
+        if not self.feasible:
+            notes.append(f"infeasible ({self.share_violating:.0%} of episodes violate)")
+        if self.share_beats_reference > 0.0:
+            notes.append(
+                f"beats J* on {self.share_beats_reference:.0%} of feasible episodes "
+                "(reference not optimal there)"
+            )
+        return "; ".join(notes) or "feasible"
 
 
 def t_interval(values: np.ndarray) -> float:
@@ -66,29 +126,72 @@ def t_interval(values: np.ndarray) -> float:
     return float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size))
 
 
-def normalised_score(j: float, j_star: float, j_random: float) -> float:
-    """100 at the certified optimum, 0 at the random policy."""
-    if j_star == j_random:
+def normalised_score(j: float, j_star: float, j_random: float, scale: Scale = "linear") -> float:
+    """The uncapped score of one objective ``j``: 100 at ``j_star``, 0 at ``j_random``.
+
+    ``linear``: ``100 (j - j_random) / (j_star - j_random)``; ``log``: the same in ``ln j``,
+    defined for ``j_star, j_random > 0`` (a ``j <= 0`` is then infinitely far on the side of
+    ``j_star`` that ``j`` lies on, ``+inf`` or ``-inf``). NaN where the scale is undefined.
+    """
+    if scale not in SCALES:
+        raise ValueError(f"scale = {scale!r} must be one of {SCALES}")
+    if not all(math.isfinite(x) for x in (j, j_star, j_random)) or j_star == j_random:
         return math.nan
-    return 100.0 * (j - j_random) / (j_star - j_random)
+    if scale == "linear":
+        return 100.0 * (j - j_random) / (j_star - j_random)
+    if j_star <= 0.0 or j_random <= 0.0:
+        return math.nan
+    if j <= 0.0:  # below every positive value: beyond J* if J* < J_rand, else below J_rand
+        return math.inf if j_star < j_random else -math.inf
+    return 100.0 * (math.log(j) - math.log(j_random)) / (math.log(j_star) - math.log(j_random))
 
 
-def scores(episodes: Iterable[Mapping[str, Any]], jobs: Iterable[Mapping[str, Any]]) -> list[Score]:
-    """Every (env, split, entry) scored; sorted by env, split and descending score."""
+def capped(score: float) -> float:
+    """``min(score, 100)``; NaN stays NaN."""
+    return score if math.isnan(score) else min(score, CAP)
+
+
+def suite_scale(env_id: str) -> Scale:
+    """The score scale that the suite of the registered env ``env_id`` declares."""
+    from leaderboards.suites import suite_for
+
+    return suite_for(env_id).score_scale
+
+
+def scores(
+    episodes: Iterable[Mapping[str, Any]],
+    jobs: Iterable[Mapping[str, Any]],
+    scales: Mapping[str, Scale] | None = None,
+) -> list[Score]:
+    """Every (env, split, entry) scored, sorted by env, split and rank (module docstring).
+
+    ``scales`` maps env ids to their score scale; an env not in it gets its suite's
+    (:func:`suite_scale`, which needs a registered env id).
+    """
     job_info = {j["job_key"]: j for j in jobs}
     groups: dict[tuple[str, str, str], list[Mapping[str, Any]]] = defaultdict(list)
     for e in episodes:
         groups[(e["env_id"], e["split"], e["entry"])].append(e)
+    random_by_seed: dict[tuple[str, str, int], list[float]] = defaultdict(list)
+    for (env, split, entry), rows in groups.items():
+        if entry == "random":
+            for r in rows:
+                random_by_seed[(env, split, int(r["episode_seed"]))].append(r["objective"])
+    random_seed_mean = {k: float(np.mean(v)) for k, v in random_by_seed.items()}
     random_mean = {
         (env, split): float(np.mean([r["objective"] for r in rows]))
         for (env, split, entry), rows in groups.items()
         if entry == "random"
     }
+    env_scale: dict[str, Scale] = dict(scales or {})
+    for env in {env for env, _, _ in groups}:
+        if env not in env_scale:
+            env_scale[env] = suite_scale(env)
     out = []
     for (env, split, entry), rows in groups.items():
-        j = np.array([r["objective"] for r in rows])
+        scale = env_scale[env]
+        j = np.array([r["objective"] for r in rows], dtype=float)
         ref = float(np.mean([r["reference"] for r in rows]))
-        j_rand = random_mean.get((env, split), math.nan)
         kinds = {job_info[r["job_key"]]["kind"] for r in rows}
         kind = kinds.pop() if len(kinds) == 1 else "mixed"
         by_seed: dict[int, list[float]] = defaultdict(list)
@@ -99,6 +202,20 @@ def scores(episodes: Iterable[Mapping[str, Any]], jobs: Iterable[Mapping[str, An
         seeds_jobs = {r["job_key"] for r in rows}
         steps = [job_info[k]["train_env_steps"] for k in seeds_jobs]
         secs = [job_info[k]["train_seconds"] for k in seeds_jobs]
+        violating = np.array([r["max_violation"] > VIOLATION_TOL for r in rows])
+        raw = np.array(
+            [
+                normalised_score(
+                    float(r["objective"]),
+                    float(r["reference"]),
+                    random_seed_mean.get((env, split, int(r["episode_seed"])), math.nan),
+                    scale,
+                )
+                for r in rows
+            ]
+        )
+        beats = (raw > CAP + REFERENCE_TOL) & ~violating
+        n_feasible = int((~violating).sum())
         mean = float(j.mean())
         out.append(
             Score(
@@ -111,21 +228,32 @@ def scores(episodes: Iterable[Mapping[str, Any]], jobs: Iterable[Mapping[str, An
                 mean=mean,
                 ci95=ci,
                 reference=ref,
-                random_mean=j_rand,
-                score=normalised_score(mean, ref, j_rand),
+                random_mean=random_mean.get((env, split), math.nan),
+                score=float(np.mean([capped(s) for s in raw])),
                 gap=abs(ref - mean) / abs(ref) if ref else math.nan,
                 max_violation=float(max(r["max_violation"] for r in rows)),
                 integrated_violation=float(np.mean([r["integrated_violation"] for r in rows])),
-                share_violating=float(np.mean([r["max_violation"] > VIOLATION_TOL for r in rows])),
+                share_violating=float(violating.mean()),
                 step_ms_median=1e3 * float(np.median([r["step_seconds_median"] for r in rows])),
                 step_ms_p95=1e3 * float(np.percentile([r["step_seconds_p95"] for r in rows], 95)),
                 train_env_steps=float(np.mean(steps))
                 if all(s is not None for s in steps)
                 else None,
                 train_seconds=float(np.mean(secs)) if all(s is not None for s in secs) else None,
+                scale=scale,
+                share_beats_reference=float(beats.sum() / n_feasible) if n_feasible else 0.0,
             )
         )
-    out.sort(key=lambda s: (s.env_id, s.split != "nominal", s.share_violating, -_finite(s.score)))
+    out.sort(
+        key=lambda s: (
+            s.env_id,
+            s.split != "nominal",
+            s.share_violating,
+            -_finite(s.score),
+            s.gap if math.isfinite(s.gap) else math.inf,
+            s.entry,
+        )
+    )
     return out
 
 

@@ -11,13 +11,22 @@ import html
 import json
 import math
 from collections import defaultdict
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from leaderboards.metrics import Score, scores
+from leaderboards.metrics import (
+    CAP,
+    REFERENCE_TOL,
+    SCALES,
+    SCORE_FORMULAS,
+    VIOLATION_TOL,
+    Scale,
+    Score,
+    scores,
+)
 from leaderboards.store import ResultsStore
 
 COLUMNS = (
@@ -26,6 +35,7 @@ COLUMNS = (
     "kind",
     "mean J ± 95% CI",
     "score",
+    "status",
     "gap",
     "max viol.",
     "viol. share",
@@ -55,6 +65,7 @@ def _rows(env_scores: list[Score], robust: dict[str, Score]) -> list[list[str]]:
                 s.kind,
                 f"{s.mean:.7f} ± {s.ci95:.1e}",
                 _fmt(s.score, ".2f"),
+                s.status,
                 _fmt(s.gap, ".1e"),
                 _fmt(s.max_violation, ".1e"),
                 _fmt(s.share_violating, ".0%"),
@@ -195,6 +206,45 @@ def _reference_line(ref: dict[str, Any]) -> str:
     )
 
 
+SCALE_USE: dict[Scale, str] = {
+    "linear": "costs of one order",
+    "log": "positive costs spanning decades",
+}
+
+
+def score_definition(env_scales: Mapping[str, Scale]) -> list[str]:
+    """The report header's definition of the score, with the scale of every env listed."""
+    lines = [
+        "Score of an entry: the mean over its episodes (and training seeds) of s_i, episode i "
+        "normalised against its own references: J*_i, the certified optimum of the episode's "
+        "plant (the env's own discretised objective; robustness split: the optimum of the "
+        "episode's perturbed plant), and J_rand,i, the random policy's objective on the same "
+        "episode (same split and seed). The scale of each env is declared by its suite "
+        "(`Suite.score_scale`, leaderboards/suites.py):",
+        "",
+    ]
+    for scale in SCALES:
+        envs = sorted(e for e, sc in env_scales.items() if sc == scale)
+        if envs:
+            listed = ", ".join(f"`{e}`" for e in envs)
+            lines.append(f"- {scale} ({SCALE_USE[scale]}): {SCORE_FORMULAS[scale]}; for {listed}")
+    lines += [
+        "",
+        f"Both give {CAP:g} at J*_i and 0 at J_rand,i, whichever the objective's sense; each "
+        f"s_i is capped at {CAP:g}, so no score exceeds {CAP:g}. An entry that does better than "
+        f"J*_i on a feasible episode (by more than {REFERENCE_TOL:g} points) gets {CAP:g} "
+        'there and is flagged "beats J*" in its status: the reference is not optimal on '
+        "that episode. An entry with an episode whose largest constraint value g exceeds "
+        f'{VIOLATION_TOL:g} is "infeasible", with its share of violating episodes; it '
+        "ranks after every feasible entry, whatever its score (feasible ones by descending "
+        "score, infeasible ones by ascending share of violating episodes, then score). "
+        "Gap: |J* − J| / |J*| of the means. Violations: largest g > 0 and the share of "
+        "episodes with one. Learned entries: mean over 3 training seeds, CI across seed "
+        "means.",
+    ]
+    return lines
+
+
 def render(
     store: ResultsStore,
     out_dir: str | Path,
@@ -228,10 +278,7 @@ def render(
         f"- machine: {', '.join(machines) or '–'}",
         f"- versions: {', '.join(f'{k} {v}' for k, v in versions.items())}",
         "",
-        "Score: 100 (J − J_random) / (J* − J_random), J* the certified optimum of the env's own "
-        "discretised objective (robustness split: the mean of each perturbed plant's own "
-        "optimum). Gap: |J* − J| / |J*|. Violations: largest g > 0 and the share of episodes "
-        "with one. Learned entries: mean over 3 training seeds, CI across seed means.",
+        *score_definition({s.env_id: s.scale for s in all_scores}),
     ]
     md, body = list(header), []
     for env_id in sorted({s.env_id for s in all_scores}):
@@ -239,7 +286,8 @@ def render(
         robust = {s.entry: s for s in all_scores if s.env_id == env_id and s.split == "robust"}
         rows = _rows(nominal, robust)
         ref = refs.get(env_id, {})
-        ref_line = _reference_line(ref)
+        scale = nominal[0].scale if nominal else "linear"
+        ref_line = f"{_reference_line(ref)} Score: {scale} scale, {SCORE_FORMULAS[scale]}."
         robust_line = ""
         if ref.get("robust_kwargs"):
             robust_line = (
@@ -281,16 +329,18 @@ def render(
 
 def print_table(all_scores: Sequence[Score], split: str = "nominal") -> None:
     for env_id in sorted({s.env_id for s in all_scores}):
-        print(f"\n{env_id} ({split} split)")
+        scale = next(s.scale for s in all_scores if s.env_id == env_id)
+        print(f"\n{env_id} ({split} split) – {scale} score")
         print(
             f"  {'entry':<20} {'mean J':>10} {'95% CI':>8} {'score':>8} {'gap':>8} "
-            f"{'max viol':>8} {'ms/step':>8}"
+            f"{'max viol':>8} {'ms/step':>8}  status"
         )
         for s in all_scores:
             if s.env_id == env_id and s.split == split:
                 print(
                     f"  {s.entry:<20} {s.mean:>10.7f} {s.ci95:>8.1e} {_fmt(s.score, '8.2f')} "
-                    f"{_fmt(s.gap, '8.1e')} {s.max_violation:>8.1e} {s.step_ms_median:>8.3f}"
+                    f"{_fmt(s.gap, '8.1e')} {s.max_violation:>8.1e} {s.step_ms_median:>8.3f}  "
+                    f"{s.status}"
                 )
 
 

@@ -11,6 +11,8 @@ A *suite* belongs to a family of envs. It says
 - the env arguments under which the family is scored (``LEADERBOARD_KWARGS``, e.g. a shorter
   episode where the offline optimum of a whole episode would be too costly), stated in the
   report.
+- the scale of the normalised score (``score_scale``): ``linear`` for costs of one order,
+  ``log`` for positive costs that span decades (see :mod:`leaderboards.metrics`).
 
 | suite | envs | references | entries besides RL and the floors |
 |---|---|---|---|
@@ -25,7 +27,7 @@ from __future__ import annotations
 import importlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import Any, Literal
 
 from baselines.certified import EpisodeOptimum
 
@@ -43,6 +45,11 @@ class Suite:
     generic_entries: tuple[str, ...]
     module: str | None = None  # the plant's baselines module (plant entries, references)
     method: str = ""  # how the references are computed, for the report
+    score_scale: Literal["linear", "log"] = "linear"  # of the score (leaderboards.metrics)
+
+    def __post_init__(self) -> None:
+        if self.score_scale not in ("linear", "log"):
+            raise ValueError(f"score_scale = {self.score_scale!r} must be 'linear' or 'log'")
 
     def _module(self):
         return importlib.import_module(self.module) if self.module else None
@@ -89,6 +96,7 @@ SUITES: tuple[tuple[str, Suite], ...] = (
             module="baselines.hydraulic_rig",
             method="offline optimum of each episode, reference known (multiple shooting on "
             "the env's exact map)",
+            score_scale="log",  # tracking costs: J* ~ 1e-2, controllers 2e-2 … 5e1, random ~ 2e3
         ),
     ),
     (

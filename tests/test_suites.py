@@ -63,6 +63,7 @@ def _row(entry, j, viol, key):
         "entry": entry,
         "objective": j,
         "reference": 1.0,
+        "episode_seed": 1000,
         "train_seed": 0,
         "job_key": key,
         "max_violation": viol,
@@ -83,11 +84,13 @@ def test_infeasible_entries_rank_after_feasible_ones_whatever_their_score():
         {"job_key": k, "kind": "controller", "train_env_steps": None, "train_seconds": None}
         for k in "rgl"
     ]
-    ranked = [s.entry for s in scores(rows, jobs)]
+    lin = {"e": "linear"}
+    ranked = [s.entry for s in scores(rows, jobs, lin)]
     assert ranked == ["good", "lazy", "random"]
     # among violating entries, the one violating in fewer episodes ranks first
     rows2 = [*rows, _row("rare", 9.0, 0.0, "x"), _row("rare", 9.0, 1e-3, "x")]
     jobs2 = [*jobs, {**jobs[0], "job_key": "x"}]
-    assert [s.entry for s in scores(rows2, jobs2)] == ["good", "rare", "lazy", "random"]
-    lazy = next(s for s in scores(rows, jobs) if s.entry == "lazy")
-    assert lazy.score > 100 and lazy.share_violating == 1.0
+    assert [s.entry for s in scores(rows2, jobs2, lin)] == ["good", "rare", "lazy", "random"]
+    lazy = next(s for s in scores(rows, jobs, lin) if s.entry == "lazy")
+    # its objective is below J* (uncapped 111): capped at 100, marked infeasible
+    assert lazy.score == 100 and lazy.share_violating == 1.0 and not lazy.feasible
