@@ -1,10 +1,11 @@
-"""Reference controllers and estimators for the hydraulic test rig (MODELS.md §4, seed 002).
+"""Reference controllers and estimators for the hydraulic test rig (docs/models/hydraulic_rig.md).
 
 All controllers read the rig envs' observation ``[y_m, P_m, v_m, t, y_ref(t + j dt), j = 0..H]``
 (``ocp_envs/HydraulicRigSine-v0``, ``ocp_envs/HydraulicRigSeismic-v0``) and follow the policy
 interface of the leaderboard (``name``, ``reset(seed)``, ``predict(obs) -> (action, None)``):
 
-- :class:`ProportionalLoop`: ``u = 200 (y_ref - y_m)`` V/m saturated at +-10 V (MODELS.md §4);
+- :class:`ProportionalLoop`: ``u = 200 (y_ref - y_m)`` V/m saturated at +-10 V
+  (docs/models/hydraulic_rig.md §Reference values);
 - :class:`FeedforwardFeedback`: the seed's controller, the inverse of the nominal fifth-order
   model (inertia, friction, compressibility, flow law with dead-zone compensation, valve lag) on
   the reference preview, plus the linear position feedback;
@@ -85,7 +86,8 @@ def _preview(obs: np.ndarray) -> np.ndarray:
 
 def rig_parameters(problem: Problem | None = None) -> dict[str, float]:
     """The rig's (nominal) parameter values that the controllers use, by name: those of
-    ``problem`` (an env's ``unwrapped.problem``; specimen parameters dropped), else MODELS.md's."""
+    ``problem`` (an env's ``unwrapped.problem``; specimen parameters dropped), else the defaults
+    of docs/models/hydraulic_rig.md §Parameters."""
     names = hydraulic_rig_model().parameter_names
     if problem is None:
         return dict(hydraulic_rig_model().default_parameters())
@@ -96,7 +98,8 @@ def rig_parameters(problem: Problem | None = None) -> dict[str, float]:
 # proportional loop
 # ---------------------------------------------------------------------------------------------
 class ProportionalLoop:
-    """``u = gain (y_ref - y_m)`` saturated at ``+-u_max`` (MODELS.md §4: 200 V/m, 10 V)."""
+    """``u = gain (y_ref - y_m)`` saturated at ``+-u_max`` (200 V/m, 10 V: the loop of
+    docs/models/hydraulic_rig.md §Reference values)."""
 
     def __init__(self, gain: float = 200.0, u_max: float = U_MAX):
         self.gain = check_number("gain", gain, 0.0, 1e5, low_open=True)
@@ -663,7 +666,7 @@ def _rollout(env: gym.Env, policy: Any, seed: int) -> tuple[np.ndarray, dict]:
 # builders for the leaderboard
 # ---------------------------------------------------------------------------------------------
 def build_p_loop(env: gym.Env) -> ProportionalLoop:
-    """The proportional loop of MODELS.md §4 (any rig env)."""
+    """The proportional loop of docs/models/hydraulic_rig.md §Reference values (any rig env)."""
     return ProportionalLoop()
 
 
@@ -1042,7 +1045,8 @@ def _entry_builders() -> dict[str, tuple[str, Any]]:
 LEADERBOARD_ENTRIES: dict[str, tuple[str, Any]] = _entry_builders()
 """Entry name -> (kind, builder(env) -> policy) of the rig's own controllers on the
 leaderboard (all on the env's *nominal* parameters; the builder gets the env of the split):
-the MODELS.md proportional loop, the same loop with the seed's online EKF identification of
+the proportional loop (docs/models/hydraulic_rig.md §Reference values), the same loop with the
+seed's online EKF identification of
 ``G(s)`` running on it (same actions, its estimates as a by-product), the seed's feedforward +
 feedback, and the tracking NMPC (RTI, horizon 20 = the preview, EKF with the force estimate;
 its EKF is tuned to the split's measurement noise). The certified optimum is not here: the

@@ -1,4 +1,4 @@
-"""Optimal-control baselines of the Manutec r3 (MODELS.md §2) and their execution in MuJoCo.
+"""Optimal-control baselines of the Manutec r3 (docs/models/manutec_r3.md), executed in MuJoCo.
 
 - :func:`solve` / :func:`solve_min_time` / :func:`solve_min_energy` / :func:`solve_obstacle`:
   the tasks of :mod:`ocp_envs.plants.manutec_r3.tasks` by the project's
@@ -202,12 +202,12 @@ def solve(
 
 
 def solve_min_time(dynamics: str = "closed", n_intervals: int = 100, **kw: Any) -> Result:
-    """Minimum time START -> TARGET (free final time), MODELS.md §2."""
+    """Minimum time START -> TARGET (free final time), docs/models/manutec_r3.md §Tasks."""
     return solve("min_time", dynamics, n_intervals, **kw)
 
 
 def solve_min_energy(dynamics: str = "closed", n_intervals: int = 100, **kw: Any) -> Result:
-    """Minimum energy START -> TARGET in 0.53 s, MODELS.md §2."""
+    """Minimum energy START -> TARGET in 0.53 s, docs/models/manutec_r3.md §Tasks."""
     return solve("min_energy", dynamics, n_intervals, **kw)
 
 
@@ -928,8 +928,9 @@ LEADERBOARD_KWARGS: dict[str, dict[str, Any]] = {
     "ocp_envs/ManutecR3Reach-v0": {},
     "ocp_envs/ManutecR3Obstacle-v0": {},
 }
-"""The env arguments under which each Manutec r3 env is scored: the defaults, i.e. the MODELS.md
-benchmark (payload 0 kg, success tolerance 0.01 rad, 5 ms control interval). Nothing needs
+"""The env arguments under which each Manutec r3 env is scored: the defaults, i.e. the
+benchmark of docs/models/manutec_r3.md §Tasks (payload 0 kg, success tolerance 0.01 rad, 5 ms
+control interval). Nothing needs
 changing: the envs are fast enough (MuJoCo, 106 ... 300 steps an episode), every episode is
 feasible and the default tolerance is the one the published numbers and the tests use. The
 robust split is the registry's ``robust_kwargs`` merged on top (a random payload

@@ -1,4 +1,4 @@
-"""BatchReactor-v0 against MODELS.md §1 and the Gymnasium / SB3 contracts."""
+"""BatchReactor-v0 against docs/models/batch_reactor.md and the Gymnasium / SB3 contracts."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ ID = "ocp_envs/BatchReactor-v0"
 
 
 def closed_form_constant_u(u, p1=1.0, p2=0.5, x0=(1.0, 0.0), tf=1.0):
-    """MODELS.md §1 closed form over the whole horizon (constant u)."""
+    """Closed form of docs/models/batch_reactor.md §Closed-form step, whole horizon, constant u."""
     a = p1 * u + p2 * u * u
     e = math.exp(-a * tf)
     frac = p1 / (p1 + p2 * u)
@@ -59,7 +59,7 @@ def test_reference_controls_give_the_n20_optimum():
     total, _, info, _, _ = run(env, u_opt)
     assert total == pytest.approx(0.5732976, abs=1e-6)
     assert info["objective"] == pytest.approx(0.5732976, abs=1e-6)
-    # MODELS.md: u starts near 0.74 and ends on the bound 5
+    # docs/models/batch_reactor.md §Reference values: u starts near 0.74 and ends on the bound 5
     assert 0.6 < u_opt[0] < 0.9 and u_opt[-1] == pytest.approx(5.0, abs=1e-6)
     # no better constant control exists: the optimum beats every constant u
     best_const = max(closed_form_constant_u(u)[1] for u in np.linspace(0, 5, 501))

@@ -1,4 +1,4 @@
-"""The hydraulic seismic test rig (MODELS.md §4, seed 002): model, simulator, envs, controllers.
+"""The hydraulic test rig (docs/models/hydraulic_rig.md): model, simulator, envs, controllers.
 
 Every number below is computed here: closed-loop rollouts in the envs, a tight-tolerance LSODA
 reference solution, the EKF identification, the offline optimum.
@@ -109,8 +109,8 @@ def test_p_loop_reproduces_models_md(sine_runs):
     print(f"P-loop on the sine: {s}")
     assert s["amplitude_ratio"] == pytest.approx(0.966, abs=0.01)
     assert s["max_mm"] == pytest.approx(8.5, abs=0.5)
-    assert s["max_speed"] == pytest.approx(0.31, abs=0.02)  # MODELS.md: 0.31 m/s
-    # MODELS.md: 43 kN, the peak of the whole run (the pressure spike at breakaway)
+    assert s["max_speed"] == pytest.approx(0.31, abs=0.02)  # §Reference values: 0.31 m/s
+    # §Reference values: 43 kN, the peak of the whole run (the pressure spike at breakaway)
     max_force_kN = 0.0125 * 1e3 * np.max(np.abs(xs[:, 2]))
     assert max_force_kN == pytest.approx(43.0, abs=3.0)
     assert_bounds(xs, us, infos)

@@ -1,6 +1,8 @@
-"""Manutec r3 (MODELS.md §2): closed form, Pinocchio and MuJoCo views, optima, envs, controllers.
+"""Manutec r3 (docs/models/manutec_r3.md): closed form, Pinocchio and MuJoCo views, optima,
+envs, controllers.
 
-Reference numbers are from MODELS.md §2; every value checked here is computed in the test.
+Reference numbers are from docs/models/manutec_r3.md §Reference values; every value checked
+here is computed in the test.
 """
 
 from __future__ import annotations
@@ -63,7 +65,7 @@ def closed_form_numeric(q, qd, m_L, prm=NOMINAL):
 
 
 def models_md_closed_form(q, m_L):
-    """The literal MODELS.md §2 formulas of M and G (typed in, independent of the code)."""
+    """The literal M and G of docs/models/manutec_r3.md §Dynamics (typed in, not the code)."""
     _, q2, q3 = q
     c = np.cos
     M11 = (
@@ -152,7 +154,7 @@ def test_rotor_coupling_in_the_rigid_body_numbers():
     """The parameter table's rigid-body rotor representation: armatures J_m r_i^2 less J_m r3 on
     joints 2 and 3, J_m r3 more in arm 3's Ixx (x, the axis of joints 2 and 3), in both the
     compiled MuJoCo model and the Pinocchio model."""
-    jm, (r1, r2, r3) = 1.3e-3, (-105.0, 210.0, 60.0)  # MODELS.md §2
+    jm, (r1, r2, r3) = 1.3e-3, (-105.0, 210.0, 60.0)  # docs/models/manutec_r3.md §Parameters
     expected = [jm * r1**2, jm * r2**2 - jm * r3, jm * r3**2 - jm * r3]
     np.testing.assert_allclose(NOMINAL.armature, expected, rtol=1e-15)
     assert NOMINAL.rotor_coupling == pytest.approx(0.078, rel=1e-14)
@@ -173,7 +175,7 @@ def test_rotor_coupling_in_the_rigid_body_numbers():
 
 
 def test_mujoco_pinocchio_and_closed_form_agree_exactly():
-    """M(q) and C(q, qd) qd + G(q) of the closed form (MODELS.md coefficients, checked above),
+    """M(q) and C(q, qd) qd + G(q) of the closed form (coefficients of §Dynamics, checked above),
     MuJoCo (mj_fullM, qfrc_bias), Pinocchio (crba, rnea at zero acceleration) and the CasADi SX
     RNEA over the Pinocchio model agree to 1e-12 relative on random states and payloads: the
     rotor-3 coupling J_m r3 in M23 (8e-4 of the largest entry of M, 1e-3 of M23) is represented
@@ -257,8 +259,8 @@ def test_closed_form_min_time_and_min_energy():
     en = mr.solve_min_energy("closed", 100)
     assert en.solution.success, en.solution.message
     assert en.objective == pytest.approx(20.405, abs=0.01)
-    assert en.objective == pytest.approx(20.4058, abs=2e-4)  # MODELS.md [V] at N = 100
-    # speed bounds inactive in the minimum-energy motion (MODELS.md)
+    assert en.objective == pytest.approx(20.4058, abs=2e-4)  # §Reference values [V], N = 100
+    # speed bounds inactive in the minimum-energy motion (§Reference values)
     assert np.all(
         np.abs(en.solution.x_points[:, 3:]).max(axis=0) < np.asarray(NOMINAL.qd_max) - 0.05
     )
@@ -275,7 +277,7 @@ def test_pinocchio_model_optima_equal_the_closed_form_optima():
     assert all(s.success for s in (t_cf, t_pin, e_cf, e_pin))
     assert t_pin.tf == pytest.approx(0.4952, abs=2e-4)
     assert t_pin.tf == pytest.approx(t_cf.tf, rel=1e-9)
-    assert e_pin.objective == pytest.approx(20.4058, abs=2e-4)  # MODELS.md [V] at N = 100
+    assert e_pin.objective == pytest.approx(20.4058, abs=2e-4)  # §Reference values [V], N = 100
     assert e_pin.objective == pytest.approx(e_cf.objective, rel=1e-9)
     assert np.abs(e_pin.u - e_cf.u).max() < 1e-6
     # the Pinocchio Callback (pin.aba + computeABADerivatives) in a plain Opti collocation
@@ -297,7 +299,7 @@ def test_replay_of_the_optimum_in_mujoco():
     assert term and steps == 106 and info["success"]
     assert info["distance"] < 1e-7
     assert info["objective"] == pytest.approx(plan.objective, rel=1e-8)
-    assert info["objective"] == pytest.approx(20.4058, abs=2e-3)  # MODELS.md [V], N = 100
+    assert info["objective"] == pytest.approx(20.4058, abs=2e-3)  # §Reference values [V], N = 100
     assert total == pytest.approx(-(info["objective"] + 1e4 * info["distance"] ** 2), abs=1e-9)
     assert worst <= 0
     # the optimum of the Pinocchio model: the same controls, the same landing

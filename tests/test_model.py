@@ -16,7 +16,7 @@ def test_parameter_defaults_and_sources():
     m = batch_reactor_model()
     ps = m.default_parameters()
     assert dict(ps) == {"p1": 1.0, "p2": 0.5}
-    assert all(p.source.startswith("MODELS.md") for p in m.parameters)
+    assert all(p.source.startswith("docs/models/batch_reactor.md §") for p in m.parameters)
     np.testing.assert_array_equal(ps.as_array(), [1.0, 0.5])
     with pytest.raises(ValueError):
         ps.as_array()[0] = 3.0  # read-only
@@ -93,4 +93,5 @@ def test_bad_model_definitions_are_rejected():
 
 def test_describe_lists_units_and_sources():
     text = batch_reactor_model().describe()
-    assert "x1" in text and "p2" in text and "MODELS.md §1" in text and "bounds [0, 5]" in text
+    assert "x1" in text and "p2" in text and "bounds [0, 5]" in text
+    assert "docs/models/batch_reactor.md §Parameters" in text

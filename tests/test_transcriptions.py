@@ -1,4 +1,4 @@
-"""Direct collocation, multiple shooting and CMSC against MODELS.md and each other."""
+"""Collocation, multiple shooting and CMSC against docs/models/batch_reactor.md and each other."""
 
 from __future__ import annotations
 
@@ -41,7 +41,7 @@ def test_continuous_optimum_with_controls_free_at_radau_points():
     sol = DirectCollocation(reactor(100), control="points").solve()
     assert sol.success, sol.message
     assert sol.objective == pytest.approx(0.5735450575, abs=2e-7)
-    # MODELS.md: u(0) = 0.743542 and u = 5 at the end
+    # docs/models/batch_reactor.md §Reference values: u(0) = 0.743542 and u = 5 at the end
     assert sol.u_points[0, 0] == pytest.approx(0.7435, abs=2e-3)
     assert sol.u_points[-1, 0] == pytest.approx(5.0, abs=1e-6)
 

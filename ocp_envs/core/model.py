@@ -43,7 +43,8 @@ class Variable:
 class Parameter:
     """A named model parameter with its sourced default and its allowed range.
 
-    ``source`` says where the default comes from (MODELS.md section and label [S]/[V]/[A]).
+    ``source`` says where the default comes from: the docs/models/ file and section, and its
+    label ([S], [V], [A], ...; docs/models/README.md §Labels).
     The allowed range is ``lower <= value <= upper``; with ``lower_strict`` it is ``lower < value``.
     """
 

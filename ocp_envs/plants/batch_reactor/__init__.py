@@ -1,4 +1,4 @@
-"""Batch reactor (MODELS.md §1): model, tasks and the BatchReactor-v0 env."""
+"""Batch reactor (docs/models/batch_reactor.md): model, tasks and the BatchReactor-v0 env."""
 
 from ocp_envs.plants.batch_reactor.model import batch_reactor_model
 from ocp_envs.plants.batch_reactor.tasks import max_yield_task

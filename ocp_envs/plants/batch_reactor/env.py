@@ -15,17 +15,18 @@ class BatchReactorEnv(OCPEnv):
     """Maximise the yield of B in a batch reactor with parallel reactions A -> B, A -> C.
 
     ## Description
-    The classic batch-reactor optimal-control problem (MODELS.md §1; seed 000, after Cuthrell and
-    Biegler 1989). Two parallel reactions consume A: the wanted A -> B with rate ``p1 u`` and the
-    unwanted A -> C with rate ``p2 u^2``. A high ``u`` converts A quickly but wastes it on C; the
-    optimal control starts near ``u = 0.74`` and rises to the bound ``u = 5`` at the end::
+    The classic batch-reactor optimal-control problem (docs/models/batch_reactor.md; seed 000, after
+    Cuthrell and Biegler 1989). Two parallel reactions consume A: the wanted A -> B with rate
+    ``p1 u`` and the unwanted A -> C with rate ``p2 u^2``. A high ``u`` converts A quickly but
+    wastes it on C; the optimal control starts near ``u = 0.74`` and rises to the bound ``u = 5``
+    at the end::
 
         dx1/dt = -(p1 u + p2 u^2) x1,   dx2/dt = p1 u x1,   x(0) = (1, 0),   tf = 1
 
     The control is piecewise constant on ``n_steps`` equal intervals and the plant is simulated
     exactly (closed-form solution per interval), so the env's optimum is the ``n_steps``-interval
-    optimum of MODELS.md. All quantities are dimensionless: concentrations relative to the initial
-    concentration of A, time in units of the batch duration.
+    optimum of docs/models/batch_reactor.md §Reference values. All quantities are dimensionless:
+    concentrations relative to the initial concentration of A, time in units of the batch duration.
 
     ## Action Space
     ``Box(0.0, 5.0, (1,), float64)``
@@ -82,7 +83,8 @@ class BatchReactorEnv(OCPEnv):
     | ``render_mode`` | None | None, ``"rgb_array"`` | plot of the episode: ``x1``, ``x2``, ``u`` |
 
     ## Reference values
-    For the nominal parameters (MODELS.md §1, [V]: shooting with the closed form):
+    For the nominal parameters (docs/models/batch_reactor.md §Reference values; [V]:
+    shooting with the closed form):
     ``J*`` with ``n_steps`` piecewise-constant controls: N = 20: 0.5732976, N = 50: 0.5735005,
     N = 100: 0.5735342, N = 200: 0.5735423, N = 400: 0.5735444. The continuous-control optimum
     0.5735450575 is an upper bound for every N.

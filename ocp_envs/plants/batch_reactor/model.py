@@ -1,4 +1,4 @@
-"""Batch reactor with parallel reactions A -> B, A -> C (MODELS.md §1, seed 000).
+"""Batch reactor with parallel reactions A -> B, A -> C (docs/models/batch_reactor.md, seed 000).
 
     dx1/dt = -(p1 u + p2 u^2) x1,    dx2/dt = p1 u x1
 
@@ -6,7 +6,7 @@ The model is dimensionless as in its sources: x1, x2 are the concentrations of A
 by the initial concentration of A, time is measured in units of the batch duration (tf = 1), and
 u is the (dimensionless) control that sets both reaction rates, k1 = p1 u and k2 = p2 u^2.
 For u constant over an interval of length tau the solution is known in closed form
-(MODELS.md §1): with a = p1 u + p2 u^2,
+(docs/models/batch_reactor.md §Closed-form step): with a = p1 u + p2 u^2,
 
     x1(t + tau) = x1 e^{-a tau},    x2(t + tau) = x2 + p1 / (p1 + p2 u) x1 (1 - e^{-a tau}),
 
@@ -19,7 +19,7 @@ import casadi as ca
 
 from ocp_envs.core.model import Parameter, PlantModel, Symbols, Variable
 
-SOURCE = "MODELS.md §1 [S] (seed 000; Modelica batch model)"
+SOURCE = "docs/models/batch_reactor.md §Parameters [S] (seed 000; Modelica batch model)"
 
 
 def _rhs(x: Symbols, u: Symbols, w: Symbols, p: Symbols) -> dict[str, ca.SX]:

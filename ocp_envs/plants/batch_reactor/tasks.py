@@ -1,4 +1,4 @@
-"""Tasks on the batch reactor: maximise the yield of B at the final time (MODELS.md §1)."""
+"""Tasks on the batch reactor: maximise the yield of B (docs/models/batch_reactor.md §Task)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Electro-hydraulic seismic test rig (MODELS.md §4, seed 002): model, tasks and envs."""
+"""Electro-hydraulic seismic test rig (docs/models/hydraulic_rig.md): model, tasks and envs."""
 
 from ocp_envs.plants.hydraulic_rig.model import ProjectedRK4Simulator, hydraulic_rig_model
 

@@ -160,7 +160,7 @@ class HydraulicRigSineEnv(HydraulicRigEnv):
         """Track a sine with the electro-hydraulic actuator of a seismic-isolator test rig.
 
     ## Description
-    The rig of seed 002 (MODELS.md §4): a 1500 kg sliding table driven by a double-ended
+    The rig of seed 002 (docs/models/hydraulic_rig.md): a 1500 kg table driven by a double-ended
     hydraulic cylinder (Ap = 0.0125 m^2, 21 MPa supply) through a four-way proportional valve
     with a dead zone (|v| <= 0.03) and 40 Hz second-order dynamics; Coulomb (1.5 kN) and viscous
     friction; hydraulic resonance at 51 Hz. Fifth-order state ``(y, yd, P, v, vd)``. The table
@@ -188,7 +188,8 @@ class HydraulicRigSineEnv(HydraulicRigEnv):
     | ``render_mode`` | None | None, ``"rgb_array"`` | plot of the episode (``y``, ``y_ref``, ...) |
 
     ## Reference values
-    MODELS.md §4 [V], reproduced by ``tests/test_hydraulic_rig.py``: the proportional loop
+    docs/models/hydraulic_rig.md §Reference values [V], reproduced by
+    ``tests/test_hydraulic_rig.py``: the proportional loop
     ``u = 200 (y_ref - y)`` V/m tracks the default sine with amplitude ratio 0.966 and max
     error 8.5 mm after the transient (max speed 0.31 m/s, max force 43 kN); an EKF on that loop
     identifies ``G(s) = k / (tau s + 1)`` with k = 1.00, tau = 28-29 ms. The controllers of
@@ -227,8 +228,9 @@ class HydraulicRigSeismicEnv(HydraulicRigEnv):
     specimen mounted.
 
     ## Description
-    The rig of ``HydraulicRigSine-v0`` (MODELS.md §4, seed 002) used as a seismic simulator for
-    a base isolator: an elastomeric bearing between the table and the reaction structure, a
+    The rig of ``HydraulicRigSine-v0`` (seed 002; docs/models/hydraulic_rig.md §Specimen) used
+    as a seismic simulator for a base isolator: an elastomeric bearing between the table and the
+    reaction structure, a
     Bouc-Wen element (initial stiffness 1 kN/mm, post-yield ratio 0.3, yield displacement 5 mm;
     about 19 kN at 50 mm) whose hysteretic force acts on the table and is not known to the
     controller (its state ``z`` is not measured). Sixth-order state ``(y, yd, P, v, vd, z)``.

@@ -1,4 +1,4 @@
-"""Electro-hydraulic actuator of a seismic-isolator test rig (MODELS.md §4, seed 002).
+"""Electro-hydraulic actuator of a seismic-isolator test rig (docs/models/hydraulic_rig.md §Model).
 
 The fifth-order model of the seed, eqs. (1)-(8), state ``(y, yd, P, v, vd)``::
 
@@ -9,8 +9,8 @@ The fifth-order model of the seed, eqs. (1)-(8), state ``(y, yd, P, v, vd)``::
     vc    = kp u + v0 if u >= 0;  kn u + v0 if u < 0
 
 with ``y`` the table position [m], ``P = PA - PB`` the load pressure (a state in MPa for the
-numerics; every parameter is in SI units as in MODELS.md), ``v`` the normalised spool position
-(1 = fully open) and ``u`` the valve input voltage [V].
+numerics; every parameter is in SI units, docs/models/hydraulic_rig.md §Parameters), ``v`` the
+normalised spool position (1 = fully open) and ``u`` the valve input voltage [V].
 
 Exact plant (what the envs simulate):
 
@@ -61,7 +61,7 @@ import numpy as np
 from ocp_envs.core.model import Parameter, PlantModel, Symbols, Variable
 from ocp_envs.core.simulator import RK4Simulator
 
-SOURCE = "MODELS.md §4 [A] (seed 002 eqs. (1)-(8))"
+SOURCE = "docs/models/hydraulic_rig.md §Parameters [A] (seed 002 eqs. (1)-(8))"
 SOURCE_BW = "[A] Bouc-Wen elastomeric isolator (seed 002 figs. 5-6, its ref. [24])"
 
 MPA = 1e6  # Pa per MPa: the pressure state is in MPa

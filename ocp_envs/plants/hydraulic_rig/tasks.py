@@ -1,4 +1,4 @@
-"""Tasks on the hydraulic test rig: track a displacement reference (MODELS.md §4, seed 002).
+"""Tasks on the hydraulic test rig: track a displacement (docs/models/hydraulic_rig.md §Tasks).
 
 Objective (minimised), in mm^2 s::
 

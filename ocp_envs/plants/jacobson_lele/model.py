@@ -1,6 +1,6 @@
 """Jacobson-Lele: ``min x3(1)``, ``x1' = x2``, ``x2' = -x2 + u``, ``x3' = x1^2 + x2^2 + 0.005 u^2``,
 ``x(0) = (0, -1, 0)``, path constraint ``x2(t) - 8 (t - 0.5)^2 + 0.5 <= 0``, ``u`` free
-(MODELS.md §1; J* = 0.169821 [V]).
+(docs/models/batch_reactor.md §Jacobson-Lele problem; J* = 0.169821 [V]).
 
 The path constraint depends on time, so the model carries a clock state ``tau`` with
 ``tau' = 1``, ``tau(0) = 0``. The problem is dimensionless.

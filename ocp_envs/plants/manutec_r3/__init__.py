@@ -1,6 +1,6 @@
-"""Manutec r3 industrial robot (MODELS.md §2): one parameter table (``parameters``), three views
-of it (closed-form CasADi ``model``, MuJoCo ``mjcf``, ``pinocchio_model``), the ``tasks`` and the
-MuJoCo-stepped envs (``env``: ManutecR3MinEnergy/MinTime/Reach/Obstacle-v0).
+"""Manutec r3 industrial robot (docs/models/manutec_r3.md): one parameter table (``parameters``),
+three views of it (closed-form CasADi ``model``, MuJoCo ``mjcf``, ``pinocchio_model``), the
+``tasks`` and the MuJoCo-stepped envs (``env``: ManutecR3MinEnergy/MinTime/Reach/Obstacle-v0).
 
 ``mujoco`` and ``pin`` (the ``robot`` extra) are imported by ``mjcf``/``env`` and
 ``pinocchio_model`` only; the closed form needs neither.

@@ -1,8 +1,9 @@
 """MJCF of the Manutec r3 for MuJoCo, generated from the parameter table (:mod:`.parameters`).
 
 Bodies ``arm1`` (joint ``q1`` about z), ``arm2`` (``q2`` about x), ``arm3`` (``q3`` about x, at
-``(0, 0, L2)`` of arm 2) with the MODELS.md masses, centres of mass and full inertias
-(``fullinertia``; MuJoCo diagonalises them), the payload as a welded point-mass body at
+``(0, 0, L2)`` of arm 2) with the masses, centres of mass and full inertias of
+docs/models/manutec_r3.md §Parameters (``fullinertia``; MuJoCo diagonalises them), the payload as a
+welded point-mass body at
 ``(0, 0, L3)`` of arm 3, the rotors as the joint armatures and the extra ``Ixx`` of arm 3 of the
 parameter table (:attr:`~.parameters.ManutecR3Parameters.armature`,
 :meth:`~.parameters.ManutecR3Parameters.body_inertia`; ``fullinertia`` is ``Ixx Iyy Izz Ixy Ixz
@@ -12,8 +13,9 @@ actuators with ``gear = Fc_i`` [N m / V] and ``ctrlrange = +-7.5 V``. Geoms are 
 (``contype = conaffinity = 0``, inertia not from geoms): contact plays no part; the obstacle is
 a constraint the envs report, not a contact.
 
-Joint ranges: the hard stops sit :data:`STOP_MARGIN` beyond the MODELS.md angle bounds, so a
-motion that breaks a bound is reported as a constraint violation before a stop acts.
+Joint ranges: the hard stops sit :data:`STOP_MARGIN` beyond the angle bounds
+(docs/models/manutec_r3.md §Parameters), so a motion that breaks a bound is reported as a constraint
+violation before a stop acts.
 Integrator RK4 with :data:`TIMESTEP`, contacts disabled (no damping, friction or elasticity:
 DFVLR model 2).
 """

@@ -1,13 +1,14 @@
-"""Closed-form dynamics of the Manutec r3 (MODELS.md §2, DFVLR model 2, three main axes).
+"""Closed-form dynamics of the Manutec r3, DFVLR model 2 (docs/models/manutec_r3.md §Dynamics).
 
     M(q) q'' + C(q, q') q' + G(q) = diag(Fc) u,        |u_i| <= 7.5 V
 
-with the mass matrix and gravity vector in the trigonometric closed form of MODELS.md (a
+with the mass matrix and gravity vector in the trigonometric closed form (a
 constant and the harmonics ``cos 2q2, cos q3, cos(2q2 + q3), cos(2q2 + 2q3)`` in ``M11``,
 ``cos q2, cos(q2 + q3)`` in ``M12, M13``, ``cos q3`` in ``M22, M23``) and ``C`` from ``M`` by the
 Christoffel symbols. The coefficients are not typed in: :func:`closed_form_coefficients` derives
 them from the parameter table (:mod:`.parameters`), the kinetic energy of arms 2 and 3, of the
-payload and of the rotors; the tests check them against the literal numbers of MODELS.md.
+payload and of the rotors; the tests check them against the literal numbers of
+docs/models/manutec_r3.md §Dynamics.
 
 The rotors follow the DFVLR model: ``J_m r_i^2`` on the diagonal and the coupling
 ``J_m r_3 = 0.078 kg m^2`` in ``M23`` (rotor 3 rides on arm 2). The rigid-body views (MuJoCo,
@@ -186,7 +187,7 @@ def _rhs(prm: ManutecR3Parameters):
 
 
 def state_variables(prm: ManutecR3Parameters = NOMINAL) -> tuple[Variable, ...]:
-    """Joint angles [rad] and speeds [rad/s] with the MODELS.md bounds."""
+    """Joint angles [rad] and speeds [rad/s] with the bounds of docs/models/manutec_r3.md."""
     return tuple(
         Variable(f"q{i + 1}", "rad", f"angle of joint {i + 1}", -prm.q_max[i], prm.q_max[i])
         for i in range(3)

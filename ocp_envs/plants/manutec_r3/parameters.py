@@ -1,14 +1,16 @@
-"""The one parameter table of the Manutec r3 robot (MODELS.md §2, DFVLR model 2, three main axes).
+"""The one parameter table of the Manutec r3 robot (DFVLR model 2, three main axes).
 
 Every view of the robot is generated from :data:`PARAMETERS`: the closed-form CasADi dynamics
 (:mod:`.model`), the MuJoCo MJCF (:mod:`.mjcf`) and the Pinocchio model
-(:mod:`.pinocchio_model`). Values and units are those of MODELS.md §2 [S] (Otter & Türk 1988,
-von Stryk & Schlemmer 1994, PSOPT ``manutec``); nothing here is identified by us.
+(:mod:`.pinocchio_model`). Values and units are those of docs/models/manutec_r3.md §Parameters
+[S] (Otter & Türk 1988, von Stryk & Schlemmer 1994, PSOPT ``manutec``); nothing here is
+identified by us.
 
-Kinematics (MODELS.md §2): base frame z up, gravity ``9.81 m/s^2`` along ``-z``. Joint 1 turns
-about z (``R01 = Rz(q1)``); joint 2 is horizontal at the origin of arm 1 (``R12 = Rx(q2)``);
-joint 3 is parallel to joint 2 at ``(0, 0, L2)`` in frame 2 (``R23 = Rx(q3)``); the payload is
-a point mass at ``(0, 0, L3)`` in frame 3. With ``q2 = q3 = 0`` arms 2 and 3 point straight up.
+Kinematics (docs/models/manutec_r3.md §Kinematics): base frame z up, gravity ``9.81 m/s^2``
+along ``-z``. Joint 1 turns about z (``R01 = Rz(q1)``); joint 2 is horizontal at the origin of
+arm 1 (``R12 = Rx(q2)``); joint 3 is parallel to joint 2 at ``(0, 0, L2)`` in frame 2
+(``R23 = Rx(q3)``); the payload is a point mass at ``(0, 0, L3)`` in frame 3. With
+``q2 = q3 = 0`` arms 2 and 3 point straight up.
 Rotor ``i`` is an axial inertia ``J_m`` turning at ``r_i dq_i/dt`` relative to its carrier
 (rotor 1 on the base, rotor 2 on arm 1, rotor 3 on arm 2).
 
@@ -50,24 +52,26 @@ import numpy as np
 
 from ocp_envs.core.validation import check_number
 
-SOURCE = "MODELS.md §2 [S] (DFVLR model 2; Otter & Türk 1988; PSOPT manutec)"
+SOURCE = (
+    "docs/models/manutec_r3.md §Parameters [S] (DFVLR model 2; Otter & Türk 1988; PSOPT manutec)"
+)
 
 GRAVITY = 9.81
 """Gravitational acceleration [m/s^2], along ``-z`` of the base frame."""
 
 ARM1_MASS = 1.0
-"""Mass given to arm 1 [kg] ([A]): MODELS.md has none, and none is needed: its centre of mass is
-on the fixed vertical axis 1, so it enters no equation of motion; rigid-body libraries just want
-a positive mass."""
+"""Mass given to arm 1 [kg] ([A]; docs/models/manutec_r3.md §Assumptions and deviations): the
+sources give none, and none is needed: its centre of mass is on the fixed vertical axis 1, so it
+enters no equation of motion; rigid-body libraries just want a positive mass."""
 
 
 PAYLOAD_MAX = 15.0
-"""Largest payload of the benchmark [kg] (MODELS.md §2: range 0 ... 15 kg)."""
+"""Largest payload of the benchmark [kg] (docs/models/manutec_r3.md §Parameters: 0 ... 15 kg)."""
 
 
 @dataclass(frozen=True)
 class ManutecR3Parameters:
-    """Body, drive and limit data of the Manutec r3 (SI units; MODELS.md §2).
+    """Body, drive and limit data of the Manutec r3 (SI; docs/models/manutec_r3.md §Parameters).
 
     Attributes:
         I1: inertia of arm 1 about axis 1, everything rotating with it [kg m^2].
@@ -149,7 +153,8 @@ class ManutecR3Parameters:
     # ---- derived numbers ------------------------------------------------------------------------
     def inertia_matrix(self, arm: int) -> np.ndarray:
         """3x3 inertia of arm 2 or 3 at its centre of mass, in its own frame [kg m^2] (the
-        MODELS.md values ``J2``, ``J3``; the rigid-body models use :meth:`body_inertia`)."""
+        values ``J2``, ``J3`` of docs/models/manutec_r3.md §Parameters; the rigid-body models use
+        :meth:`body_inertia`)."""
         if arm not in (2, 3):
             raise ValueError(f"arm = {arm!r} must be 2 or 3")
         ixx, iyy, izz, ixz = self.J2 if arm == 2 else self.J3
@@ -157,9 +162,9 @@ class ManutecR3Parameters:
 
     @property
     def rotor_coupling(self) -> float:
-        """``delta = J_m r_3`` [kg m^2], the ``M23`` term of rotor 3 riding on arm 2 (MODELS.md
-        §2). A derived number: the rigid-body models carry it in arm 3's ``Ixx`` and take it off
-        the armatures of joints 2 and 3 (module docstring)."""
+        """``delta = J_m r_3`` [kg m^2], the ``M23`` term of rotor 3 riding on arm 2
+        (docs/models/manutec_r3.md §Dynamics). A derived number: the rigid-body models carry it in
+        arm 3's ``Ixx`` and take it off the armatures of joints 2 and 3 (module docstring)."""
         return self.Jm * self.gear[2]
 
     def body_inertia(self, arm: int) -> np.ndarray:
@@ -189,7 +194,7 @@ NOMINAL = ManutecR3Parameters()
 """The benchmark parameters (payload 0 kg)."""
 
 START = (0.0, -1.5, 0.0)
-"""Benchmark start configuration q(0) [rad] (MODELS.md §2; at rest)."""
+"""Benchmark start configuration q(0) [rad] (docs/models/manutec_r3.md §Tasks; at rest)."""
 
 TARGET = (1.0, -1.95, 1.0)
-"""Benchmark target configuration q(tf) [rad] (MODELS.md §2; at rest)."""
+"""Benchmark target configuration q(tf) [rad] (docs/models/manutec_r3.md §Tasks; at rest)."""

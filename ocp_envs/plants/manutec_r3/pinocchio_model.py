@@ -19,8 +19,9 @@ Two ways bring this model to the optimisers:
   the installed ``pin`` wheel). It equals ``pin.aba`` to rounding (tests) and runs in the SX
   transcriptions with exact Hessians.
 
-The Pinocchio model, the MuJoCo MJCF (:mod:`.mjcf`) and the closed form (MODELS.md §2) have the
-same ``M(q)``, ``C(q, qd) qd`` and ``G(q)`` to rounding (tests: 1e-12 relative).
+The Pinocchio model, the MuJoCo MJCF (:mod:`.mjcf`) and the closed form have the same ``M(q)``,
+``C(q, qd) qd`` and ``G(q)`` to rounding (tests: 1e-12 relative; docs/models/manutec_r3.md
+§Rotors in MuJoCo and Pinocchio).
 """
 
 from __future__ import annotations

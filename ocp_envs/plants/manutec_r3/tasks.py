@@ -1,4 +1,4 @@
-"""Tasks on the Manutec r3 (MODELS.md §2): minimum energy, minimum time, reach, obstacle.
+"""Manutec r3 tasks (docs/models/manutec_r3.md §Tasks): minimum energy and time, reach, obstacle.
 
 All tasks move the robot from rest at ``q0`` to rest at a target ``qT``. The target enters as a
 terminal constraint ``target_distance``: with the weighted distance
@@ -35,7 +35,7 @@ SPEED_WEIGHT = 0.1
 """``T_V`` [s]: joint speeds enter the terminal distance as ``T_V |q'|`` (0.1 rad/s ~ 0.01 rad)."""
 
 ENERGY_TF = 0.53
-"""Final time of the minimum-energy benchmark [s] (MODELS.md §2)."""
+"""Final time of the minimum-energy benchmark [s] (docs/models/manutec_r3.md §Tasks)."""
 
 MIN_TIME_BOUNDS = (0.2, 1.0)
 """Free-final-time bounds of the minimum-time task [s]."""
@@ -102,7 +102,7 @@ def min_energy_task(
     """``min int_0^tf sum u_i^2 dt`` [V^2 s] from rest at ``q0`` to rest at ``q_target``."""
     return Task(
         name=name,
-        description=f"minimum energy q0 -> qT in tf = {horizon:g} s (MODELS.md §2)",
+        description=f"minimum energy q0 -> qT in tf = {horizon:g} s (docs/models/manutec_r3.md)",
         horizon=check_number("horizon", horizon, 0.0, 100.0, low_open=True),
         n_steps=check_int("n_steps", n_steps, 1, 1_000_000),
         initial_state=_initial(model, _check_q("q0", q0, prm)),
@@ -125,7 +125,7 @@ def min_time_task(
     ``horizon`` = 0.5 s is the initial guess."""
     return Task(
         name="min_time",
-        description="minimum time q0 -> qT (MODELS.md §2)",
+        description="minimum time q0 -> qT (docs/models/manutec_r3.md §Tasks)",
         horizon=0.5,
         n_steps=check_int("n_steps", n_steps, 1, 1_000_000),
         initial_state=_initial(model, _check_q("q0", q0, prm)),
