@@ -32,9 +32,14 @@ from ocp_envs.core.copying import Copyable
 from ocp_envs.core.fastfun import FastFunction
 from ocp_envs.core.model import ParameterSet
 from ocp_envs.core.render import EpisodePlot
-from ocp_envs.core.simulator import Simulator, default_simulator
+from ocp_envs.core.simulator import Physics, Simulator, default_simulator
 from ocp_envs.core.task import Problem
-from ocp_envs.core.validation import check_options, check_parameter_options, real_vector
+from ocp_envs.core.validation import (
+    check_number,
+    check_options,
+    check_parameter_options,
+    real_vector,
+)
 
 RESET_OPTIONS = ("initial_state", "parameters")
 """The keys ``reset(options=...)`` accepts: ``initial_state`` (the state in model order, inside
@@ -46,6 +51,13 @@ def _largest_violation(g):
     import casadi as ca
 
     return ca.fmax(0.0, ca.mmax(g)) if g.numel() else ca.SX(0.0)
+
+
+def _l1_violation(g):
+    """``sum_i max(0, g_i)`` as a CasADi expression (0 for no constraints)."""
+    import casadi as ca
+
+    return ca.sum1(ca.fmax(0.0, g)) if g.numel() else ca.SX(0.0)
 
 
 def _stream(key: int, index: int) -> np.random.Generator:
@@ -62,10 +74,30 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
 
     Observation: the model outputs (with the task's measurement noise, clipped to the sensor range
     given by the output bounds), then the time ``t`` if the task observes it. Action: the controls,
-    bounded by the model's control bounds. Reward: ``sign * (J_{k+1} - J_k)``, the increase of the
-    task objective over the step (``sign`` = +1 when maximised, -1 when minimised). The episode
-    terminates after ``n_steps`` steps: the horizon is part of the problem and ``t`` is in the
-    observation, so that end is terminal, not a truncation.
+    bounded by the model's control bounds.
+
+    Reward: the increase of the task objective over the step (``sign`` = +1 when maximised, -1
+    when minimised) less the exact l1 penalty of the constraint violation it adds,
+
+        r_k = sign (J_{k+1} - J_k) - rho (dt sum_i max(0, g_i(x_{k+1})) + [end] sum_j max(0, h_j))
+
+    (path constraints ``g`` at the state each step reaches, terminal constraints ``h`` at the last
+    step), so that the return is ``sign (J - phi(x(0))) - rho V`` with ``V = info["l1_violation"]``
+    at the end. ``rho`` (``constraint_penalty``, the task's unless given) exceeds the largest
+    Lagrange multiplier of the certified optimum, so that by exact-penalty theory the constrained
+    optimum maximises the return; a feasible episode's return is exactly ``sign (J - phi(x(0)))``.
+
+    The episode terminates after ``n_steps`` steps: the horizon is part of the problem and ``t``
+    is in the observation, so that end is terminal, not a truncation. A free-final-time task
+    (``end_when_feasible``) terminates at the first step that meets its terminal constraints and is
+    truncated after ``n_steps``.
+
+    ``physics``: a numeric simulator (:class:`~ocp_envs.core.simulator.Physics`, e.g. MuJoCo)
+    that steps the plant instead of the compiled CasADi map; the objective, the constraints and
+    the observation are the same compiled CasADi expressions of the task, evaluated on the state
+    it reaches (the Lagrange term by the trapezoidal rule on the step's end points: exact for a
+    running cost of the held control alone). ``simulator`` stays the CasADi map of the same
+    plant that the optimisers use.
 
     ``render_mode="rgb_array"``: :meth:`render` returns a plot of the episode so far (states with
     the task's references, controls, against time; :mod:`ocp_envs.core.render`). Only such an env
@@ -85,6 +117,8 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
         problem: Problem,
         simulator: Simulator | None = None,
         render_mode: str | None = None,
+        physics: Physics | None = None,
+        constraint_penalty: float | None = None,
     ):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
@@ -97,6 +131,16 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
         self.simulator = simulator or default_simulator(model, task.dt)
         if abs(self.simulator.dt - task.dt) > 1e-12 * task.dt:
             raise ValueError(f"simulator dt = {self.simulator.dt} != task dt = {task.dt}")
+        if physics is not None and abs(physics.dt - task.dt) > 1e-12 * task.dt:
+            raise ValueError(f"physics dt = {physics.dt} != task dt = {task.dt}")
+        self.physics = physics
+        rho = task.constraint_penalty if constraint_penalty is None else constraint_penalty
+        self.constraint_penalty = check_number("constraint_penalty", rho, 0.0, 1e12)
+        if self.constraint_penalty == 0.0 and (task.path_constraints or task.terminal_constraints):
+            raise ValueError(
+                f"task {task.name!r} has constraints: constraint_penalty must be > 0 (the exact "
+                "penalty weight; above the largest multiplier of the certified optimum)"
+            )
 
         # ---- spaces -------------------------------------------------------------------------
         u_lo, u_hi = model.control_bounds
@@ -123,7 +167,10 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
             self._in_r1,
             self._in_t,
             self._in_noise,
+            *given,
         ) = self._step_fn.inputs
+        # with a physics backend the state it reaches is an input of the compiled function
+        self._in_xn = given[0] if given else None
         (
             self._out_x,
             self._out_dj,
@@ -132,6 +179,7 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
             self._out_obs,
             self._out_check,
             self._out_viol,
+            self._out_l1,
         ) = self._step_fn.outputs
         self._noise_std = np.array(
             [task.measurement_noise_std.get(n, 0.0) for n in model.output_names]
@@ -151,6 +199,9 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
         self._sign = task.sign
         self._n_steps = task.n_steps
         self._horizon = task.horizon
+        self._dt = task.dt
+        self._end_when_feasible = task.end_when_feasible
+        self._V = 0.0
 
         # episode state (set by reset)
         self._in_x[:] = problem.x0
@@ -181,14 +232,28 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
         w0, w1 = ca.SX.sym("w0", m.nw), ca.SX.sym("w1", m.nw)
         r0, r1 = ca.SX.sym("r0", pr.nr), ca.SX.sym("r1", pr.nr)
         t1, noise = ca.SX.sym("t1"), ca.SX.sym("noise", m.ny)
-        xn, q = self.simulator.transition(m.x, m.u, w0, w1, m.p, r0, r1, integrand)
+        inputs = [m.x, m.u, w0, w1, m.p, r0, r1, t1, noise]
+        names = ["x", "u", "w0", "w1", "p", "r0", "r1", "t1", "noise"]
+        if self.physics is None:
+            xn, q = self.simulator.transition(m.x, m.u, w0, w1, m.p, r0, r1, integrand)
+        else:  # the physics backend gives x_next; the running cost by the trapezoidal rule
+            xn = ca.SX.sym("x_next", m.nx)
+            inputs.append(xn)
+            names.append("x_reached")
+            q = ca.SX(0.0)
+            if integrand is not None:
+                q = (
+                    0.5
+                    * pr.task.dt
+                    * (integrand(m.x, m.u, w0, m.p, r0) + integrand(xn, m.u, w1, m.p, r1))
+                )
         dj = pr.mayer_expr(xn, m.p) - pr.mayer_expr(m.x, m.p) + q
         obs = self._observation_expr(m.output_expr(xn, m.u, m.p), t1, noise)
         g_path = pr.path_expr(xn, m.u, w1, m.p, r1)
         g_term = pr.terminal_expr(xn, m.p)
         return ca.Function(
             f"{m.name}_env_step",
-            [m.x, m.u, w0, w1, m.p, r0, r1, t1, noise],
+            inputs,
             [
                 xn,
                 dj,
@@ -197,9 +262,10 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
                 obs,
                 ca.sum1(xn) + dj,  # non-finite iff some result is
                 ca.vertcat(_largest_violation(g_path), _largest_violation(g_term)),
+                ca.vertcat(_l1_violation(g_path), _l1_violation(g_term)),
             ],
-            ["x", "u", "w0", "w1", "p", "r0", "r1", "t1", "noise"],
-            ["x_next", "dJ", "g_path", "g_terminal", "obs", "check", "violation"],
+            names,
+            ["x_next", "dJ", "g_path", "g_terminal", "obs", "check", "violation", "l1"],
         )
 
     def _build_init_function(self):
@@ -257,8 +323,12 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
         key = int(self.np_random.integers(0, 2**63))
         options = check_options(options, RESET_OPTIONS)
 
+        scenario = task.scenario(_stream(key, 4)) if task.scenario is not None else None
+
         # parameters
         params = pr.parameters
+        if scenario is not None and scenario.parameters:
+            params = params.replace(**scenario.parameters)
         if task.parameter_perturbation > 0:
             a = task.parameter_perturbation
             d = _stream(key, 0).uniform(-a, a, size=model.np) * self._perturbed_mask
@@ -273,6 +343,8 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
         # initial state
         x_lo, x_hi = self._x_lo, self._x_hi
         x0 = self._x0
+        if scenario is not None and scenario.initial_state is not None:
+            x0 = np.array([scenario.initial_state[n] for n in model.state_names], dtype=float)
         if self._x0_spread:
             x0 = np.clip(x0 + self._x0_std * _stream(key, 1).standard_normal(model.nx), x_lo, x_hi)
         if "initial_state" in options:
@@ -289,6 +361,9 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
                 )
         self._in_x[:] = x0
         self._k = 0
+        self._V = 0.0
+        if self.physics is not None:
+            self.physics.reset(self._in_x, self._in_p)
 
         # signals
         if task.signals is not None:
@@ -326,6 +401,8 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
             self._in_r1[:] = r1
         if self._noisy:
             self._in_noise[:] = self._draw_noise()
+        if self._in_xn is not None:
+            self.physics.step(self._in_u, self._in_xn)
         self._step_fn.evaluate()
         if not math.isfinite(self._out_check[0]):
             self._needs_reset = True
@@ -340,20 +417,32 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
         self._k = k1
         d = self._out_dj[0]
         self._J += d
-        terminated = k1 >= self._n_steps
-        self._needs_reset = terminated
+        truncated = False
+        if self._end_when_feasible:
+            terminated = bool(self._out_viol[1] <= 0.0)
+            truncated = not terminated and k1 >= self._n_steps
+        else:
+            terminated = k1 >= self._n_steps
+        end = terminated or truncated
+        self._needs_reset = end
         viol = self._out_viol[0]
-        if terminated and self._out_viol[1] > viol:
-            viol = self._out_viol[1]
+        dV = self._dt * self._out_l1[0]
+        if end:
+            dV += self._out_l1[1]
+            if self._out_viol[1] > viol:
+                viol = self._out_viol[1]
+        self._V += dV
         info = {
             "objective": self._J,
             "constraints": self._constraint_dict(self._out_gp, self._out_gt),
             "violation": float(viol),
+            "l1_violation": self._V,
             "time": t1,
             "action_clipped": violation > 0.0,
             "action_violation": violation,
         }
-        return self._out_obs.copy(), self._sign * d, terminated, False, info
+        reward = self._sign * d - self.constraint_penalty * dV
+        return self._out_obs.copy(), reward, terminated, truncated, info
 
     # ---- rendering -------------------------------------------------------------------------------
     def _start_recording(self) -> None:

@@ -153,3 +153,23 @@ class RK4Simulator(Simulator):
 def default_simulator(model: PlantModel, dt: float) -> Simulator:
     """The exact simulator where the model has a closed form, else RK4 with 10 substeps."""
     return ExactSimulator(model, dt) if model.flow is not None else RK4Simulator(model, dt)
+
+
+class Physics(ABC):
+    """A numeric simulator that steps an env's plant instead of its compiled CasADi map (e.g.
+    MuJoCo). It is the env's physics; the CasADi map of the same plant (the env's
+    ``simulator``) is what the optimisers use, and the two must agree to rounding on the env's
+    grid (each backend's tests check it).
+
+    ``reset(x, p)`` puts the plant in state ``x`` (model order) with parameters ``p``;
+    ``step(u, out)`` holds the control ``u`` for one interval ``dt`` and writes the state it
+    reaches into ``out`` (a float64 array of ``nx`` entries).
+    """
+
+    dt: float
+
+    @abstractmethod
+    def reset(self, x: np.ndarray, p: np.ndarray) -> None: ...
+
+    @abstractmethod
+    def step(self, u: np.ndarray, out: np.ndarray) -> None: ...

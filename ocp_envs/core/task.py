@@ -30,6 +30,20 @@ SignalFactory = Callable[[np.random.Generator], Callable[[float], tuple[np.ndarr
 
 
 @dataclass(frozen=True)
+class Scenario:
+    """What a task draws for one episode besides the signals: the initial state and parameter
+    values by name (either may be ``None``: the nominal ones). Drawn together, so that one may
+    depend on the other (a robot's target near its start)."""
+
+    initial_state: Mapping[str, float] | None = None
+    parameters: Mapping[str, float] | None = None
+
+
+# per episode: rng -> Scenario
+ScenarioFactory = Callable[[np.random.Generator], Scenario]
+
+
+@dataclass(frozen=True)
 class Constraint:
     """A named constraint ``g <= 0`` (``g > 0`` is a violation by that amount, in ``unit``).
 
@@ -103,6 +117,17 @@ class Task:
         final_time_bounds: ``(tf_min, tf_max)`` makes the final time a decision variable of the
             optimal-control problem (``horizon`` is then its initial guess); ``None``: fixed.
             A minimum-time task is ``lagrange = 1`` with free final time.
+        scenario: per-episode factory ``rng -> Scenario`` of initial state and parameter values
+            (e.g. a random start and target, a random payload); ``None``: the nominal ones.
+        constraint_penalty: ``rho`` of the exact l1 penalty in the env's reward, ``rho *
+            (dt * sum_k sum_i max(0, g_i(x_k)) + sum_j max(0, h_j(x_N)))`` over path constraints
+            ``g`` and terminal constraints ``h`` (in the objective's unit per constraint unit);
+            it must exceed the largest Lagrange multiplier of the certified optimum, so that the
+            constrained optimum is the return's maximiser. Required (> 0) when the task has
+            constraints.
+        end_when_feasible: the episode ends (``terminated``) at the first step whose state meets
+            every terminal constraint, at the latest after ``n_steps`` (then ``truncated``): a
+            free-final-time task on the env's grid (minimum time: ``lagrange = 1``).
     """
 
     name: str
@@ -123,6 +148,9 @@ class Task:
     perturbed: tuple[str, ...] | None = None
     observe_time: bool = True
     final_time_bounds: tuple[float, float] | None = None
+    scenario: ScenarioFactory | None = None
+    constraint_penalty: float = 0.0
+    end_when_feasible: bool = False
 
     def __post_init__(self) -> None:
         if not (isinstance(self.horizon, int | float) and math.isfinite(self.horizon)) or (
@@ -158,6 +186,11 @@ class Task:
                 )
         if self.references and self.signals is None:
             raise ValueError(f"task {self.name!r} declares references but no signals factory")
+        rho = self.constraint_penalty
+        if not (isinstance(rho, int | float) and math.isfinite(rho) and rho >= 0):
+            raise ValueError(f"constraint_penalty = {rho!r} must be a finite number >= 0")
+        if self.end_when_feasible and not self.terminal_constraints:
+            raise ValueError(f"task {self.name!r}: end_when_feasible needs terminal constraints")
 
     @property
     def dt(self) -> float:
@@ -280,6 +313,9 @@ class Problem:
                     t.final_time_bounds,
                     t.reference_names,
                     t.signals is not None,
+                    t.scenario is not None,
+                    t.constraint_penalty,
+                    t.end_when_feasible,
                 )
             ),
         ]

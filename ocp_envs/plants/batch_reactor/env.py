@@ -53,7 +53,10 @@ class BatchReactorEnv(OCPEnv):
     ## Rewards
     The increase of ``x2`` over the step, so the undiscounted return of an episode is
     ``J = x2(tf) - x2(0)``, which is the task objective ``x2(tf)`` for the default ``x2(0) = 0``.
-    No shaping and no penalties. ``info["objective"]`` carries ``x2(t)`` (the objective so far).
+    The state bounds ``0 <= x1, x2 <= 1`` are path constraints in the reward's exact l1 penalty
+    (``rho`` = 10 per unit s, ``constraint_penalty=``; the dynamics never leave the bounds, so
+    the return is the yield on every episode): no shaping. ``info["objective"]`` carries
+    ``x2(t)`` (the objective so far), ``info["l1_violation"]`` the penalised violation.
 
     ## Starting State
     ``x(0) = initial_state`` (default ``(1, 0)``), plus Gaussian noise of standard deviation
@@ -81,6 +84,7 @@ class BatchReactorEnv(OCPEnv):
     | ``parameter_perturbation`` | 0 | [0, 1) | relative half-width of the ``p`` perturbation |
     | ``initial_state_std`` | 0 | [0, 1] | std of the Gaussian spread of ``x(0)`` |
     | ``render_mode`` | None | None, ``"rgb_array"`` | plot of the episode: ``x1``, ``x2``, ``u`` |
+    | ``constraint_penalty`` | 10 | [0, 1e12] | ``rho`` of the state bounds' exact penalty |
 
     ## Reference values
     For the nominal parameters (docs/models/batch_reactor.md §Reference values; [V]:
@@ -103,6 +107,7 @@ class BatchReactorEnv(OCPEnv):
         parameter_perturbation: float = 0.0,
         initial_state_std: float = 0.0,
         render_mode: str | None = None,
+        constraint_penalty: float | None = None,
     ):
         n_steps = check_int("n_steps", n_steps, 1, 100000)
         noise = check_number("measurement_noise", measurement_noise, 0.0, 1.0)
@@ -128,4 +133,4 @@ class BatchReactorEnv(OCPEnv):
             initial_state_std=spread,
         )
         problem = Problem(model, task, model.default_parameters(p1=p1, p2=p2))
-        super().__init__(problem, render_mode=render_mode)
+        super().__init__(problem, render_mode=render_mode, constraint_penalty=constraint_penalty)

@@ -7,6 +7,10 @@ from collections.abc import Sequence
 from ocp_envs.core.model import PlantModel
 from ocp_envs.core.task import Task, state_bound_constraints
 
+CONSTRAINT_PENALTY = 10.0
+"""``rho`` of the reward's exact l1 penalty [1 / s]: leaving ``[0, 1]`` by 0.01 for the whole
+batch (1 s) costs 0.1, a sixth of the optimal yield."""
+
 
 def max_yield_task(
     model: PlantModel,
@@ -18,7 +22,9 @@ def max_yield_task(
 ) -> Task:
     """``max x2(tf)``, tf = 1, ``0 <= u <= 5``, with ``n_steps`` piecewise-constant controls.
 
-    The state bounds ``0 <= x1, x2 <= 1`` are path constraints (inactive at the optimum).
+    The state bounds ``0 <= x1, x2 <= 1`` are path constraints (inactive at the optimum, so
+    their multipliers are 0 and any positive weight makes the l1 penalty exact): weight
+    :data:`CONSTRAINT_PENALTY`.
     """
     if len(initial_state) != model.nx:
         raise ValueError(
@@ -34,6 +40,7 @@ def max_yield_task(
         sense="max",
         mayer=lambda x, p: x.x2,
         path_constraints=state_bound_constraints(model),
+        constraint_penalty=CONSTRAINT_PENALTY,
         measurement_noise_std=dict.fromkeys(model.output_names, measurement_noise),
         initial_state_std=dict.fromkeys(model.state_names, initial_state_std),
         parameter_perturbation=parameter_perturbation,

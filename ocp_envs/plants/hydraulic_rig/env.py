@@ -49,7 +49,10 @@ _COMMON_DOC = """
     ``J = int [(1000 (y - y_ref))^2 + 1e-3 u^2] dt``: the integrated squared tracking error in
     mm^2 plus a small valve-effort term (1e-3 mm^2/V^2: at the full 10 V it equals a 0.32 mm
     error). The integral runs along the simulated trajectory inside each step (RK4 quadrature,
-    ``y_ref`` linear between grid points), so ``sum(rewards) = -info["objective"]``. At the end of
+    ``y_ref`` linear between grid points), less the exact l1 penalty of a stroke violation
+    (``rho`` = 1e6 mm^2 s per m s, ``constraint_penalty=``), so ``sum(rewards) =
+    -info["objective"] - rho info["l1_violation"]``: ``-J`` whenever the table stays inside its
+    stroke (the optimum does, by 5 cm at least: the penalty is exact). At the end of
     the episode ``info["rms_error_mm"]`` and ``info["max_error_mm"]`` give the RMS and maximum
     of ``y - y_ref`` over the control grid (true position, whole episode) in mm.
     ``info["constraints"]`` holds the stroke constraints ``y_min``, ``y_max`` (``g <= 0``, m).
@@ -86,10 +89,13 @@ class HydraulicRigEnv(OCPEnv):
         preview_steps: int,
         substeps: int = 4,
         render_mode: str | None = None,
+        constraint_penalty: float | None = None,
     ):
         self.preview_steps = check_int("preview_steps", preview_steps, 0, 1000)
         sim = ProjectedRK4Simulator(problem.model, problem.dt, substeps)
-        super().__init__(problem, sim, render_mode=render_mode)
+        super().__init__(
+            problem, sim, render_mode=render_mode, constraint_penalty=constraint_penalty
+        )
         base = self.observation_space
         n = self.preview_steps + 1
         self.observation_space = gym.spaces.Box(
@@ -185,6 +191,7 @@ class HydraulicRigSineEnv(HydraulicRigEnv):
     | ``measurement_noise`` | 0 | [0, 100] | multiple of the nominal sensor noise |
     | ``parameter_perturbation`` | 0 | [0, 0.5] | relative half-width of the perturbation |
     | ``substeps`` | 4 | integer 1 ... 100 | RK4 substeps per 1 ms step |
+    | ``constraint_penalty`` | 1e6 | [0, 1e12] mm^2/m | ``rho`` of the stroke's exact penalty |
     | ``render_mode`` | None | None, ``"rgb_array"`` | plot of the episode (``y``, ``y_ref``, ...) |
 
     ## Reference values
@@ -210,6 +217,7 @@ class HydraulicRigSineEnv(HydraulicRigEnv):
         parameter_perturbation: float = 0.0,
         substeps: int = 4,
         render_mode: str | None = None,
+        constraint_penalty: float | None = None,
     ):
         amplitude = check_number("amplitude", amplitude, 0.0, 0.2, low_open=True)
         frequency = check_number("frequency", frequency, 0.0, 20.0, low_open=True)
@@ -219,7 +227,9 @@ class HydraulicRigSineEnv(HydraulicRigEnv):
         model = hydraulic_rig_model()
         task = sine_task(model, amplitude, frequency, duration, preview_steps, noise, pert)
         problem = Problem(model, task, model.default_parameters())
-        super().__init__(problem, preview_steps, substeps, render_mode=render_mode)
+        super().__init__(
+            problem, preview_steps, substeps, render_mode, constraint_penalty=constraint_penalty
+        )
 
 
 class HydraulicRigSeismicEnv(HydraulicRigEnv):
@@ -261,6 +271,7 @@ class HydraulicRigSeismicEnv(HydraulicRigEnv):
     | ``parameter_perturbation`` | 0 | [0, 0.5] | relative half-width of the perturbation |
     | ``specimen`` | True | bool | mount the Bouc-Wen specimen |
     | ``substeps`` | 4 | integer 1 ... 100 | RK4 substeps per 1 ms step |
+    | ``constraint_penalty`` | 1e6 | [0, 1e12] mm^2/m | ``rho`` of the stroke's exact penalty |
     | ``render_mode`` | None | None, ``"rgb_array"`` | plot of the episode (``y``, ``y_ref``, ...) |
 
     ## Reference values
@@ -284,6 +295,7 @@ class HydraulicRigSeismicEnv(HydraulicRigEnv):
         specimen: bool = True,
         substeps: int = 4,
         render_mode: str | None = None,
+        constraint_penalty: float | None = None,
     ):
         duration, preview_steps, noise, pert, substeps = _common_checks(
             duration, preview_steps, measurement_noise, parameter_perturbation, substeps
@@ -299,4 +311,6 @@ class HydraulicRigSeismicEnv(HydraulicRigEnv):
         model = hydraulic_rig_model(specimen=bool(specimen))
         task = seismic_task(model, duration, peak_d, peak_v, record, preview_steps, noise, pert)
         problem = Problem(model, task, model.default_parameters())
-        super().__init__(problem, preview_steps, substeps, render_mode=render_mode)
+        super().__init__(
+            problem, preview_steps, substeps, render_mode, constraint_penalty=constraint_penalty
+        )

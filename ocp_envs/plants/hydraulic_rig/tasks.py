@@ -34,6 +34,10 @@ from ocp_envs.core.task import Task, state_bound_constraints
 
 DT = 1e-3  # s, control interval of the rig's controller (1 kHz)
 RHO_U = 1e-3  # mm^2/V^2, valve-effort weight
+CONSTRAINT_PENALTY = 1e6
+"""``rho`` of the reward's exact l1 penalty on the stroke [mm^2 s / (m s)]: 1 mm beyond the
+stroke for 1 s costs 1000 mm^2 s (a 32 mm RMS error for that second). The stroke constraints are
+inactive at the optimum (multipliers 0), so any positive weight is exact."""
 MAX_SPEED = 2.2  # m/s, the rig's maximum speed [S: seed 002]
 MAX_ACCEL = 9.81  # m/s^2, acceleration limit of the seismic records
 SEISMIC_KEY = 20_020_004  # root of the seeds of the seismic records
@@ -155,6 +159,7 @@ def tracking_task(
         sense="min",
         lagrange=lambda x, u, w, p, r: (1e3 * (x.y - r.y_ref)) ** 2 + RHO_U * u.u**2,
         path_constraints=state_bound_constraints(model, ("y",)),
+        constraint_penalty=CONSTRAINT_PENALTY,
         references=(Variable("y_ref", "m", "reference table position", -0.2, 0.2),),
         signals=signals,
         measurement_noise_std={k: measurement_noise * s for k, s in SENSOR_STD.items()},
