@@ -10,8 +10,10 @@ optimum of exactly the objective the env rewards:
   multiple shooting on the env's compiled one-step map, the leaderboard's reference), warm-started
   from a rollout of the feedforward + feedback controller: the generic transcriptions do not
   converge in reasonable time on the rig's non-smooth map;
-- the Manutec r3 envs: :func:`baselines.manutec_r3.episode_references` (collocation on the
-  Pinocchio model with the episode's payload and target, the leaderboard's reference).
+- the Manutec r3 envs: MinEnergy, Obstacle and Reach are generic (multiple shooting on the
+  env's map: the closed form by the RK4 that equals MuJoCo's); MinTime, whose episode ends
+  when the target is reached, by :func:`baselines.manutec_r3.episode_references` (the fewest
+  control steps that reach the target ball).
 
 It is certified three ways, all recorded in the :class:`Reference`:
 
@@ -46,7 +48,7 @@ import math
 import os
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -195,6 +197,72 @@ def replay(env: gym.Env, controls: np.ndarray, seed: int = 0) -> float:
     return float(info["objective"])
 
 
+def env_shooting(env: gym.Env, solver: str = "ipopt") -> MultipleShooting:
+    """Multiple shooting on ``env``'s own map (its CasADi ``simulator``; a physics backend such
+    as MuJoCo agrees with it), the transcription of every generic reference. Ipopt keeps to the
+    control bounds exactly (its default relaxes them by 1e-8: the env would clip such controls
+    and miss the optimum's active constraints by as much)."""
+    u = env.unwrapped
+    options = {"ipopt.bound_relax_factor": 0.0} if solver == "ipopt" else None
+    return MultipleShooting(
+        u.problem, solver=solver, solver_options=options, simulator=getattr(u, "simulator", None)
+    )
+
+
+def episode_optima(
+    env_id: str,
+    env_kwargs: Mapping[str, Any] | None,
+    seeds: Sequence[int],
+    solver: str = "ipopt",
+) -> dict[int, EpisodeOptimum]:
+    """The optimum of each episode ``reset(seed)`` of ``gym.make(env_id, **env_kwargs)`` on the
+    env's own map: multiple shooting from the episode's initial state and parameters
+    (``info["initial_state"]``, ``info["parameters"]``: a random start, target, payload or
+    perturbation is known to it), replayed in the env. Episodes that coincide are solved once.
+    ``success``: the solver converged, the replay gives its objective (:data:`REPLAY_RTOL`) and
+    meets every constraint (largest violation <= :data:`FEASIBILITY_TOL`)."""
+    env = gym.make(env_id, **dict(env_kwargs or {}))
+    try:
+        tr = env_shooting(env, solver)
+        solved: dict[tuple, OCPSolution] = {}
+        out: dict[int, EpisodeOptimum] = {}
+        for seed in (int(s) for s in seeds):
+            _, info = env.reset(seed=seed)
+            x0, params = info["initial_state"], dict(info["parameters"])
+            key = (tuple(np.asarray(x0).tolist()), tuple(sorted(params.items())))
+            if key not in solved:
+                solved[key] = tr.solve(x0=x0, parameters=params)
+            sol = solved[key]
+            controls = np.asarray(sol.u, dtype=float)
+            env.reset(seed=seed)
+            worst, info = 0.0, {}
+            for a in controls:
+                _, _, term, trunc, info = env.step(a)
+                worst = max(worst, float(info["violation"]))
+                if term or trunc:
+                    break
+            replayed = float(info["objective"])
+            ok = bool(
+                sol.success and _replay_tol_ok(sol.objective, replayed) and worst <= FEASIBILITY_TOL
+            )
+            units = {q.name: q.unit for q in tr.problem.model.parameters}
+            values = ", ".join(
+                f"{k} = {v:.4g} {units.get(k, '')}".rstrip() for k, v in params.items()
+            )
+            out[seed] = EpisodeOptimum(
+                seed,
+                replayed,
+                controls,
+                float(sol.objective),
+                ok,
+                f"{sol.status}; {values}; {sol.iterations} it, {sol.wall_time:.2f} s; replay: "
+                f"largest violation {worst:.1e}",
+            )
+        return out
+    finally:
+        env.close()
+
+
 # ---- the outcome of one solve, before the verdict ------------------------------------------------
 @dataclass
 class _Run:
@@ -216,6 +284,11 @@ class _Run:
     check_value: float = math.nan
     check_gap: float = math.nan
     check_tol: float = math.nan
+    # a restart that ends in another local optimum, worse than the reference, does not refute
+    # it (the problem is non-convex: the obstacle can be passed on either side); one that ends
+    # better does. ``sign``: +1 maximised, -1 minimised.
+    check_one_sided: bool = False
+    sign: float = -1.0
     check_status: str = "not run"
     check_converged: bool = False
     check_stopped: bool = False
@@ -281,16 +354,17 @@ def _solve_generic(
 ) -> _Run:
     run = _Run()
     problem = env.unwrapped.problem
+    run.sign = problem.task.sign
     _, info = env.reset(seed=seed)
     x0, params = info.get("initial_state"), info.get("parameters")
     N = problem.task.n_steps
     clock.say(f"building the NLP: multiple shooting on the env's map, {N} intervals ({solver})")
-    shooting = MultipleShooting(problem, solver=solver)
+    shooting = env_shooting(env, solver)
     clock.say(f"solving ({shooting.nlp_size['variables']} variables)")
     sol = shooting.solve(x0=x0, parameters=params)
     if not sol.success and solver != "ipopt" and not mon.stopped and clock.left(SOLVE_SHARE) > 0:
         clock.say(f"{solver} did not converge ({sol.status}); second opinion: ipopt")
-        shooting = MultipleShooting(problem, solver="ipopt")
+        shooting = env_shooting(env, "ipopt")
         sol = shooting.solve(x0=x0, parameters=params)
     _take_solution(run, sol, mon)
     run.iterations = mon.iterations
@@ -301,6 +375,10 @@ def _solve_generic(
     run.replayed = replay(env, sol.u, seed)
     mon.deadline = clock.deadline()
     M = collocation_elements(problem, shooting.N, budget)
+    if any(not c.state_bound for c in problem.task.path_constraints):
+        # collocation imposes path constraints at every collocation point, the env (and the
+        # shooting NLP) on the control grid: a stricter problem, not a cross-check of this one
+        M = None
     if M is not None:
         run.check = f"collocation cross-check (Radau d = 3, {M} elements per interval)"
         run.check_tol = COLLOCATION_RTOL
@@ -311,6 +389,7 @@ def _solve_generic(
     else:
         run.check = "restart cross-check (the shooting NLP from a different constant control)"
         run.check_tol = RESTART_RTOL
+        run.check_one_sided = True
         clock.say("cross-check: the shooting NLP again, from a different constant control")
         guess = shooting.guess_from_controls(_other_controls(problem, shooting.N), x0, params)
         csol = shooting.solve(x0=x0, parameters=params, guess=guess)
@@ -594,6 +673,9 @@ def _verdict(run: _Run, clock: _Clock, max_iter: int | None) -> str:
         return f"stopped at {limit} after {run.iterations} iterations, in the {run.check}"
     if not run.check_converged:
         return f"not certified: cross-check failed: {run.check_status} ({run.check})"
+    worse = run.sign * (run.check_value - run.objective) < 0
+    if run.check_one_sided and worse and run.check_gap > run.check_tol:
+        return "certified"  # the restart found a worse local optimum: nothing better
     if not run.check_gap <= run.check_tol:
         return (
             f"not certified: cross-check gap {run.check_gap:.2e} > tol {run.check_tol:.0e} "
@@ -641,7 +723,7 @@ def solve_reference(
         with monitoring(mon):
             if isinstance(unwrapped, HydraulicRigEnv):
                 run = _solve_rig(env, seed, max_iter, clock)
-            elif type(unwrapped).__module__.startswith("ocp_envs.plants.manutec_r3"):
+            elif getattr(unwrapped, "kind", None) == "min_time":  # the robot's free final time
                 run = _solve_manutec(env, env_id, env_kwargs, seed, clock, mon)
             else:
                 run = _solve_generic(env, seed, solver, clock, mon, collocation_variables)

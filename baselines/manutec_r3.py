@@ -844,7 +844,10 @@ def episode_references(
     **env_kwargs)`` with everything about it known (start, target, payload draw), as
     :class:`baselines.certified.EpisodeOptimum` by seed.
 
-    The optimum is computed on the Pinocchio model (the MuJoCo robot to 1e-13) with the payload
+    MinEnergy, Obstacle, Reach: :func:`baselines.certified.episode_optima`, multiple shooting on
+    the env's own map (the closed form by the RK4 that equals MuJoCo's), the certified number of
+    ``ocp-envs solve``. MinTime (the episode ends at the target): the optimum is computed on the
+    Pinocchio model (the MuJoCo robot to 1e-13) with the payload
     of the episode, one piecewise-constant voltage per 5 ms env step (Radau collocation d = 3,
     Ipopt tol 1e-9), the env's own terminal set ``d <= tol`` (less :data:`REFERENCE_MARGIN`) and
     its bounds; ``objective`` is ``info["objective"]`` of the replay in the env (energy [V^2 s];
@@ -869,6 +872,13 @@ def episode_references(
     if not seeds or any(s < 0 for s in seeds):
         raise ValueError(f"seeds = {seeds!r} must be a non-empty list of integers >= 0")
     env = gym.make(env_id, **(env_kwargs or {}))
+    if getattr(env.unwrapped, "kind", None) in ("min_energy", "obstacle", "reach"):
+        # fixed horizon: the optimum of each episode on the env's own map (the closed form by
+        # the RK4 that equals MuJoCo's), one J* with `ocp-envs solve`
+        from baselines.certified import episode_optima
+
+        env.close()
+        return episode_optima(env_id, env_kwargs, seeds)
     try:
         kind, u = _env_task(env)
         solved: dict[tuple, tuple[np.ndarray, OCPSolution, str]] = {}

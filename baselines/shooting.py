@@ -89,3 +89,26 @@ class MultipleShooting(Transcription):
         J += pr.mayer_expr(X, p)
         self._register_final_time()
         return -pr.task.sign * J
+
+
+def largest_multipliers(tr: MultipleShooting, sol: Any) -> dict[str, float]:
+    """The largest Lagrange multipliers of a multiple-shooting optimum, by the kind of constraint
+    the env penalises: ``"path"`` (the state bounds of ``x_1 .. x_N`` and the path constraints at
+    the grid points: each an unweighted NLP row, so the env's weight ``rho dt`` must exceed it)
+    and ``"terminal"`` (the terminal constraints: ``rho`` must exceed it). Control bounds and the
+    fixed initial state are left out (the env clips the controls; ``x_0`` is given)."""
+    import numpy as np
+
+    b = tr.nlp_builder
+    lam_x = np.abs(np.asarray(sol.raw["lam_x"], dtype=float).ravel())
+    lam_g = np.abs(np.asarray(sol.raw["lam_g"], dtype=float).ravel())
+    states = b.index("x")[1:].ravel()  # x_1 .. x_N
+    inequality = np.flatnonzero(~np.asarray(b.equality, dtype=bool))
+    n_term = len(tr.problem.task.terminal_constraints)
+    terminal = inequality[len(inequality) - n_term :] if n_term else inequality[:0]
+    path = inequality[: len(inequality) - n_term]
+    biggest = lambda v: float(v.max()) if v.size else 0.0  # noqa: E731
+    return {
+        "path": max(biggest(lam_x[states]), biggest(lam_g[path])),
+        "terminal": biggest(lam_g[terminal]),
+    }

@@ -71,9 +71,7 @@ def _certified(ctx: Context) -> Built:
     from baselines.simple import SeedReplayPolicy
 
     policies = {
-        split: SeedReplayPolicy(
-            controls, "certified-optimum", action_space=ctx.env.action_space
-        )
+        split: SeedReplayPolicy(controls, "certified-optimum", action_space=ctx.env.action_space)
         for split, controls in ctx.reference_controls.items()
     }
     return Built(

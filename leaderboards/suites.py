@@ -105,7 +105,8 @@ SUITES: tuple[tuple[str, Suite], ...] = (
             "manutec-r3",
             ("certified-optimum", *RL, *FLOORS),
             module="baselines.manutec_r3",
-            method="optimum of each episode on the Pinocchio model, replayed in MuJoCo",
+            method="optimum of each episode on the env's map (MinTime: fewest steps to the "
+            "target, Pinocchio model), replayed in MuJoCo",
         ),
     ),
 )
@@ -125,16 +126,17 @@ def suite_for(env_id: str) -> Suite:
 
 
 def _ocp_references(env_id: str, env_kwargs: dict[str, Any], seeds: Sequence[int]):
-    """The generic suite: the cached certified optimum for the nominal env; for other
-    arguments (the robustness split) the optimum of each episode's own plant, solved by
-    multiple shooting on the env's map from the episode's initial state and parameters."""
+    """The generic suite: the cached certified optimum for the nominal env whose episodes are all
+    alike; otherwise (the robustness split, per-episode scenarios) the optimum of each episode,
+    multiple shooting on the env's map from its initial state and parameters
+    (:func:`baselines.certified.episode_optima`)."""
     import gymnasium as gym
     import numpy as np
 
-    from baselines.certified import certified_reference, replay
-    from baselines.shooting import MultipleShooting
+    from baselines.certified import certified_reference, episode_optima
 
-    if not env_kwargs:
+    alike = not env_kwargs and gym.make(env_id).unwrapped.problem.task.scenario is None
+    if alike:
         ref = certified_reference(env_id)
         if not ref.success:
             raise RuntimeError(f"{env_id}: no certified reference: {ref.message}")
@@ -142,15 +144,10 @@ def _ocp_references(env_id: str, env_kwargs: dict[str, Any], seeds: Sequence[int
         refs = {int(s): EpisodeOptimum(int(s), ref.replayed, u, ref.objective, True) for s in seeds}
         summary = {k: v for k, v in asdict(ref).items() if k != "controls"}
         return refs, summary
-    env = gym.make(env_id, **env_kwargs)
-    tr = MultipleShooting(env.unwrapped.problem)
-    refs = {}
-    for s in seeds:
-        _, info = env.reset(seed=int(s))
-        sol = tr.solve(x0=info["initial_state"], parameters=info["parameters"])
-        if not sol.success:
-            raise RuntimeError(f"{env_id} seed {s}: reference solve failed: {sol.message}")
-        refs[int(s)] = EpisodeOptimum(
-            int(s), replay(env, sol.u, seed=int(s)), np.asarray(sol.u), sol.objective, True
+    refs = episode_optima(env_id, env_kwargs, seeds)
+    failed = [s for s, r in refs.items() if not r.success]
+    if failed:
+        raise RuntimeError(
+            f"{env_id} seeds {failed}: reference solve failed: {refs[failed[0]].message}"
         )
-    return refs, {"method": "multiple shooting per perturbed episode", "per_episode": True}
+    return refs, {"method": "multiple shooting on the env's map, per episode", "per_episode": True}

@@ -474,7 +474,7 @@ def test_bad_inputs_elsewhere_raise_value_error():
         ManutecR3Env(kind="fly")
     env = gym.make(IDS[0])
     env.reset(seed=0)
-    with pytest.raises(ValueError, match="finite voltages"):
+    with pytest.raises(ValueError, match="not finite"):
         env.step(np.array([np.nan, 0.0, 0.0]))
     with pytest.raises(ValueError, match="dynamics = 'mujoco'"):
         mr.plant("mujoco")

@@ -224,3 +224,60 @@ def manutec_r3_model(prm: ManutecR3Parameters = NOMINAL) -> PlantModel:
         ),
         rhs=_rhs(prm),
     )
+
+
+HARD_STOP = 0.05
+"""[rad] The hard stops lie this far beyond the joint-angle bounds (the MJCF joint ranges and the
+angle sensor's range)."""
+
+SPEED_SENSOR_RANGE = 3.0
+"""The joint-speed sensors read up to this multiple of the speed bounds."""
+
+
+def manutec_r3_env_model(prm: ManutecR3Parameters = NOMINAL) -> PlantModel:
+    """The closed-form plant as the robot envs pose it: the target ``qT1..qT3`` [rad] joins the
+    payload ``m_L`` as a parameter (the task's terminal constraint reads it; a Reach episode
+    draws it), and the outputs are what the robot measures and is told: ``q`` (within the hard
+    stops), ``qd`` (within :data:`SPEED_SENSOR_RANGE` times the speed bounds) and ``qT``."""
+    base = manutec_r3_model(prm)
+    target = tuple(
+        Parameter(f"qT{i + 1}", 0.0, "rad", f"target angle of joint {i + 1}", "task", -a, a)
+        for i, a in enumerate(prm.q_max)
+    )
+    outputs = (
+        tuple(
+            Variable(f"q{i + 1}_m", "rad", f"measured angle {i + 1}", -a - HARD_STOP, a + HARD_STOP)
+            for i, a in enumerate(prm.q_max)
+        )
+        + tuple(
+            Variable(
+                f"qd{i + 1}_m",
+                "rad/s",
+                f"measured speed {i + 1}",
+                -SPEED_SENSOR_RANGE * b,
+                SPEED_SENSOR_RANGE * b,
+            )
+            for i, b in enumerate(prm.qd_max)
+        )
+        + tuple(
+            Variable(f"qT{i + 1}_obs", "rad", f"target {i + 1}", -a, a)
+            for i, a in enumerate(prm.q_max)
+        )
+    )
+
+    def output_map(x, u, p):
+        xv, pv = x.vector, p.vector
+        names = [v.name for v in outputs]
+        values = [xv[i] for i in range(6)] + [pv[1 + i] for i in range(3)]
+        return dict(zip(names, values, strict=True))
+
+    return PlantModel(
+        name="manutec_r3_env",
+        description=base.description + "; target angles as parameters",
+        states=base.states,
+        controls=base.controls,
+        parameters=(*base.parameters, *target),
+        rhs=base.rhs,
+        outputs=outputs,
+        output_map=output_map,
+    )

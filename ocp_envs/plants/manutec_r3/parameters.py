@@ -1,6 +1,6 @@
 """The one parameter table of the Manutec r3 robot (DFVLR model 2, three main axes).
 
-Every view of the robot is generated from :data:`PARAMETERS`: the closed-form CasADi dynamics
+Every view of the robot is generated from :data:`NOMINAL`: the closed-form CasADi dynamics
 (:mod:`.model`), the MuJoCo MJCF (:mod:`.mjcf`) and the Pinocchio model
 (:mod:`.pinocchio_model`). Values and units are those of docs/models/manutec_r3.md §Parameters
 [S] (Otter & Türk 1988, von Stryk & Schlemmer 1994, PSOPT ``manutec``); nothing here is

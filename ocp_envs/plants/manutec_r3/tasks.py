@@ -23,7 +23,7 @@ import casadi as ca
 import numpy as np
 
 from ocp_envs.core.model import PlantModel
-from ocp_envs.core.task import Constraint, Task, state_bound_constraints
+from ocp_envs.core.task import Constraint, ScenarioFactory, Task, state_bound_constraints
 from ocp_envs.core.validation import check_int, check_number
 from ocp_envs.plants.manutec_r3.model import forward_kinematics
 from ocp_envs.plants.manutec_r3.parameters import NOMINAL, START, TARGET, ManutecR3Parameters
@@ -39,6 +39,21 @@ ENERGY_TF = 0.53
 
 MIN_TIME_BOUNDS = (0.2, 1.0)
 """Free-final-time bounds of the minimum-time task [s]."""
+
+MIN_TIME_LIMIT = 1.0
+"""Truncation time of the minimum-time env [s]."""
+
+ENERGY_PENALTY = 1.0e4
+"""``rho`` of the exact l1 penalty of the energy tasks [V^2 s per rad of terminal distance; per
+unit s of path-constraint violation (rad s, rad/s s, m s)]. It exceeds the largest multipliers
+of the certified optima on the env's map (``tests/test_contract.py`` computes them): terminal
+87.2 (MinEnergy), 40.2 (Obstacle), 9.8 (Reach, seed 1000) V^2 s/rad; path ``rho dt`` = 50 against
+4.2 (Obstacle's collision spheres; MinEnergy and Reach have no active path constraint)."""
+
+MIN_TIME_PENALTY = 100.0
+"""``rho`` of the exact l1 penalty of the minimum-time task [s per rad of terminal distance, per
+rad/s s of speed-bound violation]: above the target's multiplier of its free-final-time optimum
+(about 0.6 s/rad); a speed bound overstepped by 1 rad/s for one 5 ms step costs 0.5 s."""
 
 
 def _check_q(name: str, q: Sequence[float], prm: ManutecR3Parameters) -> tuple[float, ...]:
@@ -61,21 +76,21 @@ def target_distance(x, q_target: Sequence[float]) -> ca.SX:
     return ca.sqrt(ca.sumsqr(dq) + SPEED_WEIGHT**2 * ca.sumsqr(xv[3:6]))
 
 
-def target_constraint(q_target: Sequence[float], tol: float = SUCCESS_TOL) -> Constraint:
-    """Terminal ``(d^2 - tol^2) / (2 tol) <= 0`` [rad] (``d`` by :func:`target_distance`)."""
-    qt = tuple(float(v) for v in q_target)
+def target_constraint(q_target: Sequence[float] | None, tol: float = SUCCESS_TOL) -> Constraint:
+    """Terminal ``(d^2 - tol^2) / (2 tol) <= 0`` [rad] (``d`` by :func:`target_distance`); with
+    ``q_target=None`` the target is the model's parameters ``qT1..qT3`` (the envs' model,
+    :func:`~.model.manutec_r3_env_model`)."""
+    qt = None if q_target is None else tuple(float(v) for v in q_target)
 
     def expr(x, p):
         xv = x.vector
-        dq = xv[0:3] - ca.DM(list(qt))
-        d2 = ca.sumsqr(dq) + SPEED_WEIGHT**2 * ca.sumsqr(xv[3:6])
+        target = ca.vertcat(p.qT1, p.qT2, p.qT3) if qt is None else ca.DM(list(qt))
+        d2 = ca.sumsqr(xv[0:3] - target) + SPEED_WEIGHT**2 * ca.sumsqr(xv[3:6])
         return (d2 - tol**2) / (2 * tol)
 
+    where = "qT (parameters)" if qt is None else f"qT = {qt}"
     return Constraint(
-        "target_distance",
-        expr,
-        "rad",
-        f"weighted distance from rest at qT = {qt} within {tol:g} rad",
+        "target_distance", expr, "rad", f"weighted distance from rest at {where} within {tol:g} rad"
     )
 
 
@@ -88,18 +103,27 @@ def energy(x, u, w, p, r) -> ca.SX:
     return u.u1**2 + u.u2**2 + u.u3**2
 
 
+def time_rate(x, u, w, p, r) -> ca.SX:
+    """Running cost 1 (``J = tf`` [s])."""
+    return ca.SX(1.0)
+
+
 def min_energy_task(
     model: PlantModel,
     horizon: float = ENERGY_TF,
     n_steps: int = 106,
     q0: Sequence[float] = START,
-    q_target: Sequence[float] = TARGET,
+    q_target: Sequence[float] | None = TARGET,
     tol: float = SUCCESS_TOL,
     extra_path: tuple[Constraint, ...] = (),
     name: str = "min_energy",
     prm: ManutecR3Parameters = NOMINAL,
+    constraint_penalty: float = ENERGY_PENALTY,
+    scenario: ScenarioFactory | None = None,
 ) -> Task:
-    """``min int_0^tf sum u_i^2 dt`` [V^2 s] from rest at ``q0`` to rest at ``q_target``."""
+    """``min int_0^tf sum u_i^2 dt`` [V^2 s] from rest at ``q0`` to rest at ``q_target``
+    (``None``: the model's target parameters)."""
+    qt = None if q_target is None else _check_q("q_target", q_target, prm)
     return Task(
         name=name,
         description=f"minimum energy q0 -> qT in tf = {horizon:g} s (docs/models/manutec_r3.md)",
@@ -108,7 +132,9 @@ def min_energy_task(
         initial_state=_initial(model, _check_q("q0", q0, prm)),
         lagrange=energy,
         path_constraints=state_bound_constraints(model) + tuple(extra_path),
-        terminal_constraints=(target_constraint(_check_q("q_target", q_target, prm), tol),),
+        terminal_constraints=(target_constraint(qt, tol),),
+        constraint_penalty=constraint_penalty,
+        scenario=scenario,
     )
 
 
@@ -116,23 +142,54 @@ def min_time_task(
     model: PlantModel,
     n_steps: int = 100,
     q0: Sequence[float] = START,
-    q_target: Sequence[float] = TARGET,
+    q_target: Sequence[float] | None = TARGET,
     tol: float = SUCCESS_TOL,
     final_time_bounds: tuple[float, float] = MIN_TIME_BOUNDS,
     prm: ManutecR3Parameters = NOMINAL,
+    constraint_penalty: float = MIN_TIME_PENALTY,
+    scenario: ScenarioFactory | None = None,
 ) -> Task:
-    """``min tf`` (free final time, ``lagrange = 1``) from rest at ``q0`` to rest at ``q_target``;
-    ``horizon`` = 0.5 s is the initial guess."""
+    """``min tf`` (free final time, ``lagrange = 1``) from rest at ``q0`` to rest at ``q_target``
+    (``None``: the model's target parameters); ``horizon`` = 0.5 s is the initial guess."""
+    qt = None if q_target is None else _check_q("q_target", q_target, prm)
     return Task(
         name="min_time",
         description="minimum time q0 -> qT (docs/models/manutec_r3.md §Tasks)",
         horizon=0.5,
         n_steps=check_int("n_steps", n_steps, 1, 1_000_000),
         initial_state=_initial(model, _check_q("q0", q0, prm)),
-        lagrange=lambda x, u, w, p, r: ca.SX(1.0),
+        lagrange=time_rate,
         path_constraints=state_bound_constraints(model),
-        terminal_constraints=(target_constraint(_check_q("q_target", q_target, prm), tol),),
+        terminal_constraints=(target_constraint(qt, tol),),
         final_time_bounds=final_time_bounds,
+        constraint_penalty=constraint_penalty,
+        scenario=scenario,
+    )
+
+
+def min_time_env_task(
+    model: PlantModel,
+    dt: float,
+    limit: float = MIN_TIME_LIMIT,
+    tol: float = SUCCESS_TOL,
+    constraint_penalty: float = MIN_TIME_PENALTY,
+    scenario: ScenarioFactory | None = None,
+) -> Task:
+    """Minimum time on the env's grid: ``J = t`` (``lagrange = 1``), the episode ends at the
+    first step that reaches the target ball (``end_when_feasible``), at the latest after
+    ``limit`` [s]; the target is the model's parameters."""
+    return Task(
+        name="min_time",
+        description="minimum time q0 -> qT on the control grid (docs/models/manutec_r3.md §Tasks)",
+        horizon=limit,
+        n_steps=round(limit / dt),
+        initial_state=_initial(model, START),
+        lagrange=time_rate,
+        path_constraints=state_bound_constraints(model),
+        terminal_constraints=(target_constraint(None, tol),),
+        constraint_penalty=constraint_penalty,
+        end_when_feasible=True,
+        scenario=scenario,
     )
 
 
@@ -232,15 +289,22 @@ def obstacle_task(
     n_steps: int = 160,
     prm: ManutecR3Parameters = NOMINAL,
     box: Box = OBSTACLE,
+    q_target: Sequence[float] | None = TARGET,
+    constraint_penalty: float = ENERGY_PENALTY,
+    scenario: ScenarioFactory | None = None,
 ) -> Task:
-    """Minimum energy START -> TARGET in ``horizon`` around the work-cell box."""
+    """Minimum energy START -> TARGET in ``horizon`` around the work-cell box (``q_target=None``:
+    the model's target parameters)."""
     return min_energy_task(
         model,
         horizon=horizon,
         n_steps=n_steps,
+        q_target=q_target,
         extra_path=obstacle_constraints(prm, box),
         name="obstacle",
         prm=prm,
+        constraint_penalty=constraint_penalty,
+        scenario=scenario,
     )
 
 
