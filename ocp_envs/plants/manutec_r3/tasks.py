@@ -16,6 +16,7 @@ The obstacle task adds a box that the straight joint-space motion hits; its cons
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -178,18 +179,20 @@ def min_time_env_task(
     """Minimum time on the env's grid: ``J = t`` (``lagrange = 1``), the episode ends at the
     first step that reaches the target ball (``end_when_feasible``), at the latest after
     ``limit`` [s]; the target is the model's parameters."""
-    return Task(
-        name="min_time",
-        description="minimum time q0 -> qT on the control grid (docs/models/manutec_r3.md §Tasks)",
-        horizon=limit,
+    task = min_time_task(
+        model,
         n_steps=round(limit / dt),
-        initial_state=_initial(model, START),
-        lagrange=time_rate,
-        path_constraints=state_bound_constraints(model),
-        terminal_constraints=(target_constraint(None, tol),),
+        q_target=None,
+        tol=tol,
         constraint_penalty=constraint_penalty,
-        end_when_feasible=True,
         scenario=scenario,
+    )
+    return dataclasses.replace(
+        task,
+        description=task.description + ", on the control grid",
+        horizon=limit,
+        final_time_bounds=None,
+        end_when_feasible=True,
     )
 
 
