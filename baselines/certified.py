@@ -60,12 +60,18 @@ import ocp_envs
 from baselines.collocation import DirectCollocation
 from baselines.ocp import OCPSolution, SolveMonitor, Transcription, control_guess, monitoring
 from baselines.shooting import MultipleShooting
+from ocp_envs.core.simulator import ExactSimulator
 from ocp_envs.registry import get_info
 
 REPLAY_RTOL = 1e-6
 """Replay check: ``|replayed - objective| <= REPLAY_RTOL * max(|objective|, 1e-9)``."""
 COLLOCATION_RTOL = 1e-6
-"""Collocation cross-check: relative gap of the two optima (different discretisations)."""
+"""Collocation cross-check: relative gap of the two optima (different discretisations) on an env
+whose map is the exact flow (closed form)."""
+COLLOCATION_RTOL_RK4 = 2e-5
+"""The same on an env whose map is an RK4 step (the robot's 2 x 2.5 ms, as MuJoCo): collocation
+integrates the flow exactly, so the gap also holds the env's integration error (measured: 5e-7
+on MinEnergy, 4.7e-6 on Reach seed 0; docs/models/manutec_r3.md decomposes it)."""
 RESTART_RTOL = 1e-5
 """Restart cross-check: relative gap of the two optima of the same NLP (solver tolerances)."""
 FEASIBILITY_TOL = 1e-6
@@ -381,7 +387,8 @@ def _solve_generic(
         M = None
     if M is not None:
         run.check = f"collocation cross-check (Radau d = 3, {M} elements per interval)"
-        run.check_tol = COLLOCATION_RTOL
+        exact = isinstance(shooting.simulator, ExactSimulator)
+        run.check_tol = COLLOCATION_RTOL if exact else COLLOCATION_RTOL_RK4
         clock.say(f"cross-check: building Radau collocation, {M} elements per interval")
         check = DirectCollocation(problem, elements=M)
         clock.say(f"cross-check: solving ({check.nlp_size['variables']} variables)")
