@@ -135,12 +135,14 @@ def test_project_is_exact_and_keeps_nan_for_the_env_to_refuse():
     assert np.isnan(project([np.nan], lo, hi)[0])
 
 
-def test_learned_policy_acts_inside_the_action_space(tmp_path):
+@pytest.mark.parametrize("env_id", env_ids())
+def test_learned_policy_acts_inside_the_action_space(env_id, tmp_path):
+    """A briefly trained TD3 agent (its actions pass through the rescaling from [-1, 1] and
+    the projection) on every env."""
     from baselines.rl import RLPolicy, train
 
-    env_id = "ocp_envs/HydraulicRigSine-v0"
-    kwargs = {"duration": 0.2}
-    res = train(env_id, "td3", 0, timesteps=300, out_dir=tmp_path, env_kwargs=kwargs)
+    kwargs = {**SHORT.get(env_id, {}), **({"duration": 0.2} if "Sine" in env_id else {})}
+    res = train(env_id, "td3", 0, timesteps=300, out_dir=tmp_path, env_kwargs=kwargs or None)
     env = gym.make(env_id, **kwargs)
     policy = RLPolicy(res.out_dir)
     _run_checked(env, policy, seed=1000)
