@@ -550,7 +550,7 @@ def _solve_rig(env: gym.Env, seed: int, max_iter: int | None, clock: _Clock) -> 
 
 
 # ---- the Manutec r3: its episode optimum on the Pinocchio model ----------------------------------
-def _solve_manutec(
+def _solve_min_time(
     env: gym.Env,
     env_id: str,
     env_kwargs: dict[str, Any],
@@ -558,13 +558,14 @@ def _solve_manutec(
     clock: _Clock,
     mon: SolveMonitor,
 ) -> _Run:
+    """The robot's MinTime: the fewest steps to the target ball
+    (:func:`baselines.manutec_r3.episode_references`), cross-checked by its K-step NLP again."""
     from baselines import manutec_r3 as mr
 
     u = env.unwrapped
-    kind = u.kind
     run = _Run(method="collocation on the Pinocchio model, replayed in MuJoCo (Radau d = 3)/ipopt")
     clock.say(
-        f"building and solving the episode optimum ({kind}; baselines.manutec_r3."
+        "building and solving the episode optimum (min_time; baselines.manutec_r3."
         "episode_references, NLP building takes seconds)"
     )
     t0 = time.perf_counter()
@@ -574,13 +575,11 @@ def _solve_manutec(
         opt, run.message = None, str(exc)
     run.solve_seconds = time.perf_counter() - t0
     run.iterations = mon.iterations
-    # the main solve: MinTime's chosen K-step solve, else the episode's (the first) solve
+    # the main solve: the chosen K-step solve
     if opt is None:
         main = mon.last[2] if mon.last is not None else None
-    elif kind == "min_time":
-        main = _chosen_min_time(mon, len(opt.controls))
     else:
-        main = mon.history[0][1] if mon.history else None
+        main = _chosen_min_time(mon, len(opt.controls))
     if main is None:  # nothing was solved
         run.solver_status = "error"
         return run
@@ -602,17 +601,12 @@ def _solve_manutec(
     q0, qT = np.asarray(info["q0"], dtype=float), np.asarray(info["q_target"], dtype=float)
     x0 = np.concatenate([q0, np.zeros(3)])
     p = np.concatenate([[float(info["payload"])], qT])
-    if kind == "min_time":
-        K = len(run.controls)
-        tr = mr.reference_transcription(
-            "min_energy", K, K * u.dt, u.tol, max_iter=mr.MIN_TIME_PROBE_ITER
-        )
-        value = float(np.sum(run.controls**2) * u.dt)  # the energy of the K-step optimum
-        what = f"the {K}-step minimum-energy NLP, energy"
-    else:
-        nlp_kind = "obstacle" if kind == "obstacle" else "min_energy"
-        tr = mr.reference_transcription(nlp_kind, u.n_steps, u.horizon, u.tol, u.box)
-        value, what = run.objective, "the episode NLP"
+    K = len(run.controls)
+    tr = mr.reference_transcription(
+        "min_energy", K, K * u.dt, u.tol, max_iter=mr.MIN_TIME_PROBE_ITER
+    )
+    value = float(np.sum(run.controls**2) * u.dt)  # the energy of the K-step optimum
+    what = f"the {K}-step minimum-energy NLP, energy"
     run.check = f"restart cross-check ({what} from a simulated constant control)"
     run.check_tol = RESTART_RTOL
     clock.say(f"cross-check: {what} again, from a simulated constant control")
@@ -731,7 +725,7 @@ def solve_reference(
             if isinstance(unwrapped, HydraulicRigEnv):
                 run = _solve_rig(env, seed, max_iter, clock)
             elif getattr(unwrapped, "kind", None) == "min_time":  # the robot's free final time
-                run = _solve_manutec(env, env_id, env_kwargs, seed, clock, mon)
+                run = _solve_min_time(env, env_id, env_kwargs, seed, clock, mon)
             else:
                 run = _solve_generic(env, seed, solver, clock, mon, collocation_variables)
         status = _verdict(run, clock, max_iter)

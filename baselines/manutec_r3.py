@@ -880,9 +880,8 @@ def episode_references(
         env.close()
         return episode_optima(env_id, env_kwargs, seeds)
     try:
-        kind, u = _env_task(env)
+        _, u = _env_task(env)  # MinTime: the fixed-horizon kinds returned above
         solved: dict[tuple, tuple[np.ndarray, OCPSolution, str]] = {}
-        last: OCPSolution | None = None
         out = {}
         for seed in seeds:
             _, info = env.reset(seed=seed)
@@ -892,19 +891,7 @@ def episode_references(
             key = (*q0.tolist(), *qT.tolist(), payload)
             if key not in solved:
                 t0 = time.perf_counter()
-                if kind == "min_time":
-                    controls, sol, note = _min_time_controls(u, q0, qT, payload)
-                else:
-                    nlp_kind = "obstacle" if kind == "obstacle" else "min_energy"
-                    tr = reference_transcription(nlp_kind, u.n_steps, u.horizon, u.tol, u.box)
-                    # warm start from the previous episode when only the payload differs
-                    guess = last if (last is not None and kind != "reach") else None
-                    sol = _solve_episode(tr, q0, qT, payload, guess)
-                    if not sol.success and guess is not None:
-                        sol = _solve_episode(tr, q0, qT, payload)
-                    if sol.success:
-                        last = sol
-                    controls, note = np.asarray(sol.u, dtype=float), ""
+                controls, sol, note = _min_time_controls(u, q0, qT, payload)
                 note = f"{note}; " if note else ""
                 note += f"solve {time.perf_counter() - t0:.2f} s, {sol.iterations} it"
                 solved[key] = (controls, sol, note)
@@ -923,7 +910,7 @@ def episode_references(
                 seed=seed,
                 objective=rep["objective"],
                 controls=controls.copy(),
-                solver_objective=float(sol.objective) if kind != "min_time" else float(sol.tf),
+                solver_objective=float(sol.tf),
                 success=ok,
                 message=msg,
             )

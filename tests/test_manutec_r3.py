@@ -553,3 +553,14 @@ def test_reach_episode_references_differ_per_seed():
         assert f"{info['payload']:.4g} kg" in ref.message
     assert not np.allclose(refs[1000].controls, refs[1001].controls)
     assert abs(refs[1000].objective - refs[1001].objective) > 1e-3
+
+
+@pytest.mark.parametrize("eid", IDS)
+def test_the_tolerance_argument_reaches_the_terminal_constraint(eid):
+    """``tol`` is the task's target ball on every robot env: ``info["distance"]`` (from the
+    terminal constraint's value) is the weighted distance itself."""
+    env = gym.make(eid, tol=0.05)
+    _, info = env.reset(seed=0)
+    assert info["distance"] == pytest.approx(env.unwrapped.distance(), rel=1e-12)
+    _, _, _, _, info = env.step(np.array([1.0, -2.0, 0.5]))
+    assert info["distance"] == pytest.approx(env.unwrapped.distance(), rel=1e-12)

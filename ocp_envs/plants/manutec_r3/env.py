@@ -279,6 +279,7 @@ class ManutecR3Env(OCPEnv):
                 box=self.box,
                 q_target=None,
                 scenario=scenario,
+                tol=self.tol,
             )
         horizon = REACH_HORIZON if self.kind == "reach" else ENERGY_TF
         return min_energy_task(

@@ -295,6 +295,7 @@ def obstacle_task(
     q_target: Sequence[float] | None = TARGET,
     constraint_penalty: float = ENERGY_PENALTY,
     scenario: ScenarioFactory | None = None,
+    tol: float = SUCCESS_TOL,
 ) -> Task:
     """Minimum energy START -> TARGET in ``horizon`` around the work-cell box (``q_target=None``:
     the model's target parameters)."""
@@ -303,6 +304,7 @@ def obstacle_task(
         horizon=horizon,
         n_steps=n_steps,
         q_target=q_target,
+        tol=tol,
         extra_path=obstacle_constraints(prm, box),
         name="obstacle",
         prm=prm,
