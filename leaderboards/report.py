@@ -12,6 +12,7 @@ import json
 import math
 from collections import defaultdict
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -100,100 +101,353 @@ def _html_table(rows: list[list[str]]) -> str:
     return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
 
 
-def _figures(store: ResultsStore, all_scores: list[Score], out_dir: Path) -> dict[str, list[str]]:
-    """SVG figures per env; returns env id -> relative file names."""
-    import matplotlib
+MAX_STATE_PANELS = 8
+"""The most state panels of a trajectory figure; an env with more states (the truck has 28)
+shows the ones along which the drawn entries differ most from the certified optimum."""
+MAX_CONTROLLERS_DRAWN = 3
+"""Besides the certified optimum and the best learned entry, the trajectory figure draws this
+many of the best-ranked other entries (the random policy excluded)."""
+OPTIMUM = "certified-optimum"
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    fig_dir = out_dir / "figures"
-    fig_dir.mkdir(parents=True, exist_ok=True)
-    jobs = {j["job_key"]: j for j in store.jobs()}
-    trajs = store.trajectories()
-    curves: dict[str, list[tuple[int, float]]] = defaultdict(list)
-    for c in store.curves():
-        curves[c["job_key"]].append((c["env_steps"], c["objective"]))
-    out: dict[str, list[str]] = defaultdict(list)
-    for env_id in sorted({s.env_id for s in all_scores}):
-        slug = env_id.replace("/", "__")
-        nominal = [s for s in all_scores if s.env_id == env_id and s.split == "nominal"]
-        top = [s.entry for s in nominal if s.entry != "random"][:4]
-        # 1. trajectories of the best entries against the certified optimum
-        fig, axes = plt.subplots(1, 2, figsize=(9, 3.4))
-        for entry in top:
-            key = next(
-                (
-                    k
-                    for k, j in sorted(jobs.items())
-                    if j["env_id"] == env_id and j["entry"] == entry and k in trajs
-                ),
-                None,
-            )
-            if key is None:
-                continue
-            tr = trajs[key]
-            t, x, u = np.array(tr["t"]), np.array(tr["x"]), np.array(tr["u"])
-            style = (
-                {"lw": 3.0, "color": "k", "alpha": 0.5, "zorder": 0}
-                if entry == "certified-optimum"
-                else {"lw": 1.2}
-            )
-            for i, name in enumerate(tr["states"]):
-                axes[0].plot(t, x[:, i], label=f"{entry}: {name}", **style)
-            if u.size:
-                axes[1].stairs(u[:, 0], t, label=entry, **style)
-        axes[0].set(xlabel="t", ylabel="state", title="states (first evaluation episode)")
-        axes[1].set(xlabel="t", ylabel="control", title="control")
-        for ax in axes:
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=6)
-        fig.tight_layout()
-        name = f"{slug}-trajectories.svg"
-        fig.savefig(fig_dir / name)
-        fig.savefig(fig_dir / name.replace(".svg", ".png"), dpi=110)
-        plt.close(fig)
-        out[env_id].append(name)
-        # 2. learning curves
-        learned = [
-            (k, j)
-            for k, j in sorted(jobs.items())
-            if j["env_id"] == env_id and j["kind"] == "learned" and curves.get(k)
-        ]
-        if learned:
-            fig, ax = plt.subplots(figsize=(6, 3.4))
-            for k, j in learned:
-                c = np.array(curves[k])
-                ax.plot(c[:, 0], c[:, 1], label=f"{j['entry']} seed {j['train_seed']}")
-            ref = next(s.reference for s in nominal)
-            ax.axhline(ref, color="k", ls="--", label="certified optimum")
-            ax.set(xlabel="env steps", ylabel="episode objective J", title="learning curves")
-            ax.legend(fontsize=6)
-            out[env_id].append(_save(fig, ax, fig_dir / f"{slug}-learning.svg"))
-        # 3. score against compute time
-        fig, ax = plt.subplots(figsize=(6, 3.4))
-        for s in nominal:
-            ax.scatter(max(s.step_ms_median, 1e-4), s.score)
-            ax.annotate(s.entry, (max(s.step_ms_median, 1e-4), s.score), fontsize=7)
-        ax.set(
-            xscale="log",
-            xlabel="compute per control step [ms] (median)",
-            ylabel="normalised score",
-            title="score vs. compute",
+@dataclass(frozen=True)
+class ReportFigure:
+    """A report figure: the matplotlib figure, its file stem and its caption (markdown)."""
+
+    figure: Any  # matplotlib.figure.Figure
+    stem: str
+    caption: str
+
+
+@dataclass(frozen=True)
+class _Rows:
+    """The store's rows that the figures read, loaded once."""
+
+    jobs: dict[str, dict[str, Any]]
+    trajectories: dict[str, dict[str, Any]]
+    curves: dict[str, list[tuple[int, float]]]
+    nominal_mean: dict[str, float]  # job key -> mean objective of its nominal episodes
+
+    @classmethod
+    def load(cls, store: ResultsStore) -> _Rows:
+        curves: dict[str, list[tuple[int, float]]] = defaultdict(list)
+        for c in store.curves():
+            curves[c["job_key"]].append((int(c["env_steps"]), float(c["objective"])))
+        per_job: dict[str, list[float]] = defaultdict(list)
+        for e in store.episodes():
+            if e["split"] == "nominal":
+                per_job[e["job_key"]].append(float(e["objective"]))
+        return cls(
+            {j["job_key"]: j for j in store.jobs()},
+            store.trajectories(),
+            dict(curves),
+            {k: float(np.mean(v)) for k, v in per_job.items()},
         )
-        out[env_id].append(_save(fig, ax, fig_dir / f"{slug}-score-vs-compute.svg"))
-    return out
+
+    def entry_jobs(self, env_id: str, entry: str) -> list[str]:
+        return [
+            k for k, j in sorted(self.jobs.items()) if j["env_id"] == env_id and j["entry"] == entry
+        ]
 
 
-def _save(fig: Any, ax: Any, path: Path) -> str:
-    """Grid, tight layout, write ``path``, close the figure; its file name."""
+def _nominal(all_scores: Sequence[Score], env_id: str) -> list[Score]:
+    """The env's nominal-split scores, in rank order."""
+    return [s for s in all_scores if s.env_id == env_id and s.split == "nominal"]
+
+
+def best_learned(nominal: Sequence[Score]) -> Score | None:
+    """The best learned entry (``ppo``, ``sac``, ``td3``) of ranked scores: the first in rank
+    order (feasible ones by descending score first, as in the table)."""
+    return next((s for s in nominal if s.kind == "learned"), None)
+
+
+def best_controller(nominal: Sequence[Score]) -> Score | None:
+    """The best-ranked entry of kind ``controller`` (NMPC, LQR, ...) of ranked scores."""
+    return next((s for s in nominal if s.kind == "controller"), None)
+
+
+def optimum_objective(nominal: Sequence[Score]) -> float:
+    """J* of the table: the mean certified optimum of the evaluation episodes."""
+    ref = next((s for s in nominal if s.entry == OPTIMUM), nominal[0] if nominal else None)
+    return ref.reference if ref is not None else math.nan
+
+
+def _code(name: str) -> str:
+    return f"`{name}`" if "`" not in name else name
+
+
+def _unit_label(name: str, unit: str) -> str:
+    """``name [unit]``; a dimensionless quantity (unit ``1``) is marked ``[-]``."""
+    if unit in ("1", "-"):
+        return f"{name} [-]"
+    return f"{name} [{unit}]" if unit else name
+
+
+def _model_variables(env_id: str, traj: Mapping[str, Any]) -> tuple[list[str], list[str], str]:
+    """Axis labels (name and unit) of the trajectory's states and controls, and the time unit,
+    from the env's model; names only where the env id is not registered here."""
+    import gymnasium as gym
+
+    import ocp_envs  # noqa: F401  (registers the envs)
+
+    units: dict[str, str] = {}
+    time_unit = ""
+    try:
+        env = gym.make(env_id)
+    except gym.error.Error:
+        pass
+    else:
+        model = env.unwrapped.problem.model
+        units = {v.name: v.unit for v in (*model.states, *model.controls)}
+        time_unit = model.time_unit
+        env.close()
+    states = [_unit_label(n, units.get(n, "")) for n in traj["states"]]
+    controls = [_unit_label(n, units.get(n, "")) for n in traj["controls"]]
+    return states, controls, time_unit
+
+
+def _state_subset(xs: Sequence[np.ndarray], optimum: np.ndarray | None, k: int) -> list[int]:
+    """Indices of at most ``k`` states to draw, in declaration order: all of them when there
+    are no more than ``k``, else those with the largest RMS difference from the optimum's
+    trajectory relative to the state's range over the drawn trajectories (the first ``k``
+    without an optimum)."""
+    n = xs[0].shape[1]
+    if n <= k:
+        return list(range(n))
+    if optimum is None:
+        return list(range(k))
+    allx = np.concatenate(xs)
+    span = np.ptp(allx, axis=0)
+    diff = np.zeros(n)
+    for x in xs:
+        m = min(len(x), len(optimum))
+        rms = np.sqrt(np.mean((x[:m] - optimum[:m]) ** 2, axis=0))
+        diff = np.maximum(diff, np.divide(rms, span, out=np.zeros(n), where=span > 0))
+    order = sorted(range(n), key=lambda i: (-diff[i], i))
+    return sorted(order[:k])
+
+
+def trajectory_figure(
+    store: ResultsStore, all_scores: Sequence[Score], env_id: str, rows: _Rows | None = None
+) -> ReportFigure | None:
+    """The recorded first nominal episode of the certified optimum, the best learned entry
+    (its median training seed by mean J) and the best-ranked other entries: one panel per
+    state (at most :data:`MAX_STATE_PANELS`) and per control, one legend above them all.
+    ``None`` where none of them has a recorded trajectory."""
+    from matplotlib.figure import Figure as MplFigure
+
+    rows = rows or _Rows.load(store)
+    nominal = _nominal(all_scores, env_id)
+    learned = best_learned(nominal)
+    others = [
+        s.entry for s in nominal if s.entry not in (OPTIMUM, "random") and s.kind != "learned"
+    ][:MAX_CONTROLLERS_DRAWN]
+    wanted = [OPTIMUM, *([learned.entry] if learned else []), *others]
+    drawn: list[tuple[str, str, dict[str, Any]]] = []  # entry, legend label, trajectory
+    for entry in wanted:
+        keys = [k for k in rows.entry_jobs(env_id, entry) if k in rows.trajectories]
+        if not keys:
+            continue
+        keys.sort(key=lambda k: (rows.nominal_mean.get(k, math.inf), k))
+        key = keys[(len(keys) - 1) // 2]  # the median seed (the only one of a controller)
+        label = entry
+        if learned is not None and entry == learned.entry:
+            seed = rows.jobs[key]["train_seed"]
+            label = f"{entry} (best learned; training seed {seed}, the median of {len(keys)})"
+        elif entry == OPTIMUM:
+            label = f"{entry} (J*)"
+        drawn.append((entry, label, rows.trajectories[key]))
+    if not drawn:
+        return None
+    xs = [np.asarray(tr["x"], dtype=float).reshape(len(tr["t"]), -1) for _, _, tr in drawn]
+    opt = next((x for (e, _, _), x in zip(drawn, xs, strict=True) if e == OPTIMUM), None)
+    states = _state_subset(xs, opt, MAX_STATE_PANELS)
+    first = drawn[0][2]
+    state_labels, control_labels, time_unit = _model_variables(env_id, first)
+    n_u = len(first["controls"])
+    panels = [state_labels[i] for i in states] + control_labels
+    cols = min(3, len(panels))
+    nrows = math.ceil(len(panels) / cols)
+    fig = MplFigure(figsize=(3.6 * cols, 2.3 * nrows + 0.6))
+    grid = fig.subplots(nrows, cols, squeeze=False, sharex=True).ravel()
+    for ax in grid[len(panels) :]:
+        ax.set_visible(False)
+    axes = list(grid[: len(panels)])
+    for c, ((entry, label, tr), x) in enumerate(zip(drawn, xs, strict=True)):
+        t = np.asarray(tr["t"], dtype=float)
+        u = np.asarray(tr["u"], dtype=float).reshape(len(t) - 1, -1)
+        style: dict[str, Any] = (
+            {"lw": 3.0, "color": "k", "alpha": 0.4, "zorder": 0}
+            if entry == OPTIMUM
+            else {"lw": 1.3, "color": f"C{c}"}
+        )
+        if learned is not None and entry == learned.entry:
+            style["ls"] = "--"
+        for ax, i in zip(axes, states, strict=False):
+            ax.plot(t, x[:, i], label=label, gid=f"x-{entry}", **style)
+        for j in range(n_u):
+            if len(u):
+                axes[len(states) + j].stairs(
+                    u[:, j], t[: len(u) + 1], label=label, gid=f"u-{entry}", baseline=None, **style
+                )
+    for ax, text in zip(axes, panels, strict=True):
+        ax.set_ylabel(text, fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
+    for i, ax in enumerate(axes):  # the lowest panel of each column carries the time axis
+        if i + cols >= len(panels):
+            ax.xaxis.set_tick_params(labelbottom=True)
+            ax.set_xlabel(f"t [{time_unit}]" if time_unit else "t", fontsize=8)
+    handles, labels = axes[0].get_legend_handles_labels()
+    ncol = min(len(labels), 3)
+    fig.legend(handles, labels, loc="upper center", ncol=ncol, fontsize=8, frameon=False)
+    legend_in = 0.12 + 0.2 * math.ceil(len(labels) / ncol)  # the legend's height [inch]
+    fig.tight_layout(rect=(0, 0, 1, 1 - legend_in / fig.get_figheight()))
+    n_x = len(first["states"])
+    chosen = ", ".join(_code(first["states"][i]) for i in states)
+    names = ", ".join(_code(e) for e, _, _ in drawn)
+    caption = (
+        f"Trajectories of the first nominal evaluation episode: {names}. The certified "
+        "optimum is the thick grey line"
+        + (
+            f", the best-ranked learned entry {_code(learned.entry)} the dashed one (its "
+            "training seed with the median mean J)"
+            if learned is not None and any(e == learned.entry for e, _, _ in drawn)
+            else " (no learned entry in this table)"
+        )
+        + "; one panel per state and per control (piecewise constant)."
+    )
+    if len(states) < n_x:
+        caption += (
+            f" Of the {n_x} states, the {len(states)} along which the drawn entries differ most "
+            "from the certified optimum (largest RMS difference relative to the state's range "
+            f"over the drawn trajectories) are shown: {chosen}."
+        )
+    return ReportFigure(fig, f"{env_id.replace('/', '__')}-trajectories", caption)
+
+
+def _seed_band(curves: Sequence[Sequence[tuple[int, float]]]) -> tuple[np.ndarray, ...]:
+    """Env steps and the mean, min and max over the seeds' curves, on the steps of any seed
+    inside the range that every seed covers (each curve interpolated there)."""
+    cs = [np.asarray(sorted(c), dtype=float) for c in curves if len(c)]
+    lo, hi = max(c[0, 0] for c in cs), min(c[-1, 0] for c in cs)
+    steps = np.unique(np.concatenate([c[:, 0] for c in cs]))
+    steps = steps[(steps >= lo) & (steps <= hi)]
+    ys = np.array([np.interp(steps, c[:, 0], c[:, 1]) for c in cs])
+    return steps, ys.mean(axis=0), ys.min(axis=0), ys.max(axis=0)
+
+
+def learning_figure(
+    store: ResultsStore, all_scores: Sequence[Score], env_id: str, rows: _Rows | None = None
+) -> ReportFigure | None:
+    """The learning curves of the env's learned entries (objective of the recent training
+    episodes against env steps; mean over the training seeds, their min-max as a band), with
+    J* and the best controller's mean J as labelled horizontal lines. ``None`` without any."""
+    from matplotlib.figure import Figure as MplFigure
+
+    rows = rows or _Rows.load(store)
+    nominal = _nominal(all_scores, env_id)
+    rank = {s.entry: i for i, s in enumerate(nominal)}
+    per_entry: dict[str, list[list[tuple[int, float]]]] = defaultdict(list)
+    for k, j in sorted(rows.jobs.items()):
+        if j["env_id"] == env_id and j["kind"] == "learned" and rows.curves.get(k):
+            per_entry[j["entry"]].append(rows.curves[k])
+    if not per_entry:
+        return None
+    fig = MplFigure(figsize=(8.5, 3.6))
+    ax = fig.subplots()
+    values: list[float] = []
+    for c, entry in enumerate(sorted(per_entry, key=lambda e: (rank.get(e, math.inf), e))):
+        steps, mean, lo, hi = _seed_band(per_entry[entry])
+        n = len(per_entry[entry])
+        ax.plot(steps, mean, color=f"C{c}", lw=1.4, label=f"{entry}: mean of {n} seeds")
+        ax.fill_between(steps, lo, hi, color=f"C{c}", alpha=0.2, lw=0, label=f"{entry}: min–max")
+        values += [*lo, *hi]
+    j_star = optimum_objective(nominal)
+    ctrl = best_controller(nominal)
+    if math.isfinite(j_star):
+        ax.axhline(j_star, color="k", ls="--", lw=1.2, gid="j-star", label=f"J* = {j_star:.6g}")
+        values.append(j_star)
+    if ctrl is not None:
+        ax.axhline(
+            ctrl.mean,
+            color="C3",
+            ls=":",
+            lw=1.6,
+            gid="best-controller",
+            label=f"best controller {ctrl.entry}: mean J = {ctrl.mean:.6g}",
+        )
+        values.append(ctrl.mean)
+    scale = nominal[0].scale if nominal else "linear"
+    if scale == "log" and values and min(values) > 0:
+        ax.set_yscale("log")
+    ax.set(xlabel="env steps of training", ylabel="episode objective J")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, borderaxespad=0)
+    fig.tight_layout()
+    caption = (
+        "Learning curves: the objective J of the training episodes (each point the mean of "
+        "the last episodes finished by then, exploration included) against env steps, per "
+        "learned entry: the mean over its training seeds (line) and their min–max (band). "
+        "Horizontal lines: J*, the mean certified optimum of the evaluation episodes"
+        + (
+            f", and the mean J of the best-ranked controller, {_code(ctrl.entry)}, on them"
+            if ctrl is not None
+            else ""
+        )
+        + ". Training episodes are not the evaluation episodes: the table scores the trained "
+        "policies."
+    )
+    return ReportFigure(fig, f"{env_id.replace('/', '__')}-learning", caption)
+
+
+def score_compute_figure(all_scores: Sequence[Score], env_id: str) -> ReportFigure:
+    """Normalised score against the median compute time per control step, one point per
+    entry of the nominal split."""
+    from matplotlib.figure import Figure as MplFigure
+
+    fig = MplFigure(figsize=(6, 3.4))
+    ax = fig.subplots()
+    for s in _nominal(all_scores, env_id):
+        ax.scatter(max(s.step_ms_median, 1e-4), s.score)
+        ax.annotate(s.entry, (max(s.step_ms_median, 1e-4), s.score), fontsize=7)
+    ax.set(
+        xscale="log",
+        xlabel="compute per control step [ms] (median)",
+        ylabel="normalised score [-]",
+        title="score vs. compute",
+    )
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path)
-    import matplotlib.pyplot as plt
+    caption = (
+        "Normalised score of each entry (nominal split) against its median compute time per "
+        "control step."
+    )
+    return ReportFigure(fig, f"{env_id.replace('/', '__')}-score-vs-compute", caption)
 
-    plt.close(fig)
-    return path.name
+
+def _figures(
+    store: ResultsStore, all_scores: list[Score], out_dir: Path
+) -> dict[str, list[tuple[str, str]]]:
+    """SVG figures per env; returns env id -> (relative file name, caption) pairs."""
+    fig_dir = out_dir / "figures"
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    rows = _Rows.load(store)
+    out: dict[str, list[tuple[str, str]]] = defaultdict(list)
+    for env_id in sorted({s.env_id for s in all_scores}):
+        figs = [
+            trajectory_figure(store, all_scores, env_id, rows),
+            learning_figure(store, all_scores, env_id, rows),
+            score_compute_figure(all_scores, env_id),
+        ]
+        for i, f in enumerate(figs):
+            if f is None:
+                continue
+            f.figure.savefig(fig_dir / f"{f.stem}.svg")
+            if i == 0:  # the README's picture of an env
+                f.figure.savefig(fig_dir / f"{f.stem}.png", dpi=110)
+            out[env_id].append((f"{f.stem}.svg", f.caption))
+    return out
 
 
 def _reference_line(ref: dict[str, Any]) -> str:
@@ -257,6 +511,24 @@ def score_definition(env_scales: Mapping[str, Scale]) -> list[str]:
     return lines
 
 
+def _markdown() -> Any:
+    """CommonMark without raw HTML (written as text, escaped): names from the store cannot
+    add markup or scripts to the page."""
+    from markdown_it import MarkdownIt
+
+    return MarkdownIt("commonmark", {"html": False})
+
+
+def markdown_html(text: str) -> str:
+    """``text`` (markdown: code spans, emphasis, links, lists, headings) as HTML."""
+    return _markdown().render(text)
+
+
+def markdown_inline_html(text: str) -> str:
+    """One paragraph of markdown as inline HTML (no ``<p>`` around it)."""
+    return _markdown().renderInline(text)
+
+
 def render(
     store: ResultsStore,
     out_dir: str | Path,
@@ -309,27 +581,34 @@ def render(
         md += ["", f"## {env_id}", "", ref_line, "", _markdown_table(rows)]
         if robust_line:
             md += ["", robust_line]
-        for f in figs.get(env_id, []):
-            md += ["", f"![{f}](figures/{f})"]
+        for f, caption in figs.get(env_id, []):
+            md += ["", f"![{f}](figures/{f})", "", caption]
         body.append(
-            f"<h2>{html.escape(env_id)}</h2><p>{html.escape(ref_line)}</p>"
+            f"<h2>{html.escape(env_id)}</h2>"
+            + markdown_html(ref_line)
             + _html_table(rows)
-            + (f"<p>{html.escape(robust_line)}</p>" if robust_line else "")
+            + (markdown_html(robust_line) if robust_line else "")
             + "".join(
-                f'<img src="figures/{html.escape(f)}" alt="{html.escape(f)}">'
-                for f in figs.get(env_id, [])
+                ('<figure class="wide">' if f.endswith("-trajectories.svg") else "<figure>")
+                + f'<img src="figures/{html.escape(f)}" alt="{html.escape(f)}">'
+                f"<figcaption>{markdown_inline_html(caption)}</figcaption></figure>"
+                for f, caption in figs.get(env_id, [])
             )
         )
     readme = out_dir / "README.md"
     readme.write_text("\n".join(md) + "\n")
-    head_html = "".join(f"<p>{html.escape(line.lstrip('- '))}</p>" for line in header[2:] if line)
+    head_html = markdown_html("\n".join(header[2:]))
     page = (
         '<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
         "<title>ocp-envs leaderboard</title><style>"
         "body{font-family:sans-serif;margin:2em;max-width:80em}"
         "table{border-collapse:collapse;font-size:0.85em}"
         "td,th{border:1px solid #ccc;padding:0.25em 0.5em;text-align:right}"
-        "td:nth-child(2),th:nth-child(2){text-align:left}img{max-width:48%;margin:0.5em}"
+        "td:nth-child(2),th:nth-child(2){text-align:left}"
+        "code{background:#f3f3f3;padding:0 0.2em;border-radius:3px}"
+        "figure{display:inline-block;vertical-align:top;max-width:47%;margin:0.5em}"
+        "figure.wide{max-width:96%}figure img{max-width:100%}"
+        "figcaption{font-size:0.85em;color:#333}"
         "</style></head><body><h1>ocp-envs leaderboard</h1>"
         + head_html
         + "".join(body)
