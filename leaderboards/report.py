@@ -275,7 +275,7 @@ def trajectory_figure(
     axes = list(grid[: len(panels)])
     for c, ((entry, label, tr), x) in enumerate(zip(drawn, xs, strict=True)):
         t = np.asarray(tr["t"], dtype=float)
-        u = np.asarray(tr["u"], dtype=float).reshape(len(t) - 1, -1)
+        u = np.asarray(tr["u"], dtype=float).reshape(len(t) - 1, len(tr["controls"]))
         style: dict[str, Any] = (
             {"lw": 3.0, "color": "k", "alpha": 0.4, "zorder": 0}
             if entry == OPTIMUM
