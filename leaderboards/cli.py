@@ -4,6 +4,9 @@
 - ``solve``: compute (or read from the cache) an env's certified optimum
   (:mod:`baselines.certified`);
 - ``train``: train an RL agent on an env (:mod:`baselines.rl`);
+- ``tune``: tune an RL agent's hyperparameters on an env with Optuna, resumably, and
+  (``--write``) write the winner into ``baselines/rl/hyperparams/<algo>.yml``
+  (:mod:`baselines.rl.tuning`);
 - ``identify``: estimate a plant's unknown parameters from a seeded experiment
   (:mod:`baselines.identification`) and print the estimate, its errors and the metrics;
 - ``evaluate``: score your own policy (``--policy module:factory`` or ``--sb3 model.zip``) on an
@@ -130,6 +133,57 @@ def _cmd_train(args: argparse.Namespace) -> int:
         + (f"; last training episodes' mean J = {last[2]:.6f}" if last else "")
     )
     print(f"model: {res.model_path}\nconfig: {res.config_path} (git {res.git_revision})")
+    return 0
+
+
+def _cmd_tune(args: argparse.Namespace) -> int:
+    from baselines.rl.algorithms import ALGOS
+
+    algo = args.algo.lower()
+    if algo not in ALGOS:  # checked before torch and optuna are imported
+        raise ValueError(f"unknown algorithm {args.algo!r}; allowed: {', '.join(ALGOS)}")
+    from baselines.rl.training import load_hyperparams
+    from baselines.rl.tuning import STEPS_RANGE, TRIALS_RANGE, TUNE_EVAL_SEEDS, tune
+    from ocp_envs.registry import get_info
+
+    get_info(args.env)
+    lo, hi = TRIALS_RANGE
+    if not lo <= args.trials <= hi:
+        raise ValueError(f"--trials {args.trials} must be in [{lo}, {hi}]")
+    steps = args.steps
+    if steps is None:
+        steps = int(load_hyperparams(algo, args.env)["quick_n_timesteps"])
+    lo, hi = STEPS_RANGE
+    if not lo <= steps <= hi:
+        raise ValueError(f"--steps {steps} must be in [{lo}, {hi}] env steps")
+    if args.eval_episodes < 1:
+        raise ValueError(f"--eval-episodes {args.eval_episodes} must be >= 1")
+    if args.timeout is not None and not args.timeout > 0:
+        raise ValueError(f"--timeout {args.timeout:g} must be > 0 seconds")
+    if any(s < 0 for s in args.train_seed or []):
+        raise ValueError(f"--train-seed {min(args.train_seed)} must be >= 0")
+    start = TUNE_EVAL_SEEDS[0]
+    res = tune(
+        args.env,
+        algo,
+        n_trials=args.trials,
+        train_steps=steps,
+        train_seeds=tuple(args.train_seed or (0,)),
+        eval_seeds=tuple(range(start, start + args.eval_episodes)),
+        sampler_seed=args.sampler_seed,
+        storage=args.storage,
+        write=args.write,
+        timeout=args.timeout,
+        progress=lambda line: print(line, file=sys.stderr, flush=True),
+    )
+    s = res.summary
+    best, cur = s["best"], s["current_entry"]
+    if best is not None:
+        print(f"best: trial {best['trial']}, value {best['value']:.6g}, params {best['params']}")
+    if cur is not None:
+        print(f"current entry (trial {cur['trial']}): value {cur['value']:.6g}")
+    print(f"{'written' if res.written else 'not written'}: {s['written_why']}")
+    print(f"summary: {res.summary_path}")
     return 0
 
 
@@ -407,6 +461,36 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="run directory (default runs/ENV/ALGO-SEED)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_train)
+    p = sub.add_parser(
+        "tune",
+        help="tune an RL agent's hyperparameters with Optuna (resumable)",
+        description="Run (or resume) an Optuna study of an algorithm on an env: trial 0 is the "
+        "current YAML entry, every trial trains for --steps env steps per training seed and is "
+        "scored by the true objective of deterministic evaluation episodes (seeds 2000..). With "
+        "--write the best trial replaces the env's entry of baselines/rl/hyperparams/<algo>.yml "
+        "if it beats trial 0, and the summary goes to baselines/rl/hyperparams/studies/.",
+    )
+    p.add_argument("--env", required=True, help="env id, e.g. ocp_envs/BatchReactor-v0")
+    p.add_argument("--algo", required=True, help="ppo, sac or td3")
+    p.add_argument("--trials", type=int, default=20, help="trials to run in this call (20)")
+    p.add_argument("--steps", type=int, help="env steps per run (default: the quick budget)")
+    p.add_argument(
+        "--train-seed",
+        type=int,
+        action="append",
+        metavar="SEED",
+        help="training seed of every trial (repeatable; default 0)",
+    )
+    p.add_argument("--eval-episodes", type=int, default=5, help="evaluation episodes (5)")
+    p.add_argument("--sampler-seed", type=int, default=0, help="seeds the TPE sampler (0)")
+    p.add_argument(
+        "--storage", help="the study's SQLite file (default runs/tuning/ALGO__ENV.sqlite)"
+    )
+    p.add_argument("--timeout", type=float, metavar="SECONDS", help="start no trial after it")
+    p.add_argument(
+        "--write", action="store_true", help="write the winner into the YAML, if it wins"
+    )
+    p.set_defaults(func=_cmd_tune)
     p = sub.add_parser(
         "identify",
         help="identify a plant's unknown parameters from a seeded experiment",

@@ -11,7 +11,10 @@ and each run writes the model, the observation-normalisation statistics and a ``
 - :class:`RLPolicy` loads a finished run as a policy of the project's interface (``name``,
   ``reset(seed)``, ``predict(obs) -> (action, state)``) that takes raw observations and returns
   actions in the env's own units;
-- :func:`load_hyperparams` reads one entry of the YAML files.
+- :func:`load_hyperparams` reads one entry of the YAML files;
+- :func:`tune` (:mod:`baselines.rl.tuning`, needs optuna) runs a resumable Optuna study of an
+  algorithm's hyperparameters on an env and writes the winner into its YAML entry when it beats
+  the current one (``ocp-envs tune``).
 
 Needs the ``rl`` extra (stable-baselines3, torch; tensorboard optional).
 """
@@ -29,6 +32,7 @@ if TYPE_CHECKING:
         make_training_env,
         train,
     )
+    from baselines.rl.tuning import tune
 
 _LAZY = {
     "RLPolicy": "baselines.rl.policy",
@@ -37,6 +41,7 @@ _LAZY = {
     "load_hyperparams": "baselines.rl.training",
     "make_training_env": "baselines.rl.training",
     "train": "baselines.rl.training",
+    "tune": "baselines.rl.tuning",
 }
 
 
@@ -60,4 +65,5 @@ __all__ = [
     "load_hyperparams",
     "make_training_env",
     "train",
+    "tune",
 ]
