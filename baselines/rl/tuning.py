@@ -60,6 +60,7 @@ import json
 import math
 import re
 import tempfile
+import textwrap
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -602,7 +603,8 @@ def _trial_row(t: FrozenTrial) -> dict[str, Any]:
     if t.user_attrs.get("role"):
         row["role"] = t.user_attrs["role"]
     if t.value is not None:
-        row["value"] = float(t.value)
+        key = "value" if t.state == TrialState.COMPLETE else "last_intermediate_value"
+        row[key] = float(t.value)
     for key in ("mean_objective", "infeasible_episodes", "core_seconds", "error", "interrupted"):
         if key in t.user_attrs:
             row[key] = t.user_attrs[key]
@@ -764,7 +766,7 @@ def tune(
     objective = _objective(env_id, algo, base, train_steps, train_seeds, eval_seeds, env_kwargs)
     threads = torch.get_num_threads()
     torch.set_num_threads(1)  # as train(): one core, evaluation included
-    started = utc_now()
+    started, revision = utc_now(), git_revision()
     try:
         study.optimize(
             objective,
@@ -812,14 +814,13 @@ def tune(
     )
     shown = _display(summary_file)
     if written:
-        reason = (
-            f"{env_id} tuned with Optuna ({len(complete)} complete trials of {train_steps} env "
-            f"steps x {len(train_seeds)} seed(s); {shown})"
-        )
-        comment = (
-            f"Tuned with Optuna (TPE) at {train_steps} env steps per run: trial {best.number} "
-            f"of {len(trials)}, value {best.value:.6g}",
-            f"against {cur_t.value:.6g} for the entry before ({shown}).",
+        reason = f"{env_id} tuned with Optuna ({shown})"
+        comment = textwrap.wrap(
+            f"Tuned with Optuna (TPE; baselines/rl/tuning.py) at {train_steps} env steps per "
+            f"run, {len(train_seeds)} training seed(s), {len(trials)} trials: trial "
+            f"{best.number}, value {best.value:.6g} against {cur_t.value:.6g} for the entry "
+            f"before (trial {cur_t.number}). Study: {shown}",
+            width=94,
         )
         write_entry(algo, env_id, best.user_attrs["hyperparams"], reason, comment, hp_path)
 
@@ -867,7 +868,7 @@ def tune(
         "created": study.user_attrs.get("created"),
         "this_call_started": started,
         "date": utc_now(),
-        "git_revision": git_revision(),
+        "git_revision": revision,  # at the start of this call
         "trials_table": [_trial_row(t) for t in trials],
     }
     summary_file.parent.mkdir(parents=True, exist_ok=True)
