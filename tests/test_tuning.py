@@ -6,6 +6,7 @@ by rl-zoo3; the YAML writer keeps the rest of the file; bad arguments are refuse
 from __future__ import annotations
 
 import importlib
+import re
 import shutil
 import sys
 from pathlib import Path
@@ -111,9 +112,10 @@ def test_the_best_entry_is_written_read_back_and_trained_by_rl_zoo3(
     tuning.write_entry("ppo", ENV_ID, overrides, "a test", ["tuned in a test"], path)
     after = path.read_text()
     # header kept, version bumped with the reason, the default entry untouched
+    version = int(re.match(r"# version: (\d+)", before.splitlines()[1]).group(1)) + 1
     assert after.splitlines()[0] == before.splitlines()[0]
-    assert after.splitlines()[1].startswith("# version: 2 (")
-    assert after.splitlines()[2] == "# version 2: a test"
+    assert after.splitlines()[1].startswith(f"# version: {version} (")
+    assert after.splitlines()[2] == f"# version {version}: a test"
     assert yaml.safe_load(after)["default"] == yaml.safe_load(before)["default"]
     assert after.endswith(before[before.index("# For envs without an entry") :])
     hp = load_hyperparams("ppo", ENV_ID)
@@ -173,6 +175,7 @@ def test_an_env_without_an_entry_gets_one_before_default(hp_dir):
     path = hp_dir / "sac.yml"
     env = "ocp_envs/ManutecR3MinEnergy-v0"
     before = yaml.safe_load(path.read_text())
+    version = int(re.match(r"# version: (\d+)", path.read_text().splitlines()[1]).group(1))
     tuning.write_entry("sac", env, {"tau": 0.02, "learning_rate": 1e-5}, "why", (), path)
     text = path.read_text()
     data = yaml.safe_load(text)
@@ -185,7 +188,7 @@ def test_an_env_without_an_entry_gets_one_before_default(hp_dir):
     tuning.write_entry("sac", env, {"tau": 0.05}, "again", (), path)
     data = yaml.safe_load(path.read_text())
     assert list(data) == [ENV_ID, env, "default"] and data[env]["tau"] == 0.05
-    assert path.read_text().splitlines()[1].startswith("# version: 3 (")
+    assert path.read_text().splitlines()[1].startswith(f"# version: {version + 2} (")
 
 
 def test_search_space_holds_every_current_entry():
