@@ -199,10 +199,11 @@ def env_shooting(
     env: gym.Env, solver: str = "ipopt", objective_scaling: float | None = None
 ) -> MultipleShooting:
     """Multiple shooting on ``env``'s own map (its CasADi ``simulator``; a physics backend such
-    as MuJoCo agrees with it), the transcription of every generic reference. Ipopt keeps to the
-    control bounds exactly (its default relaxes them by 1e-8: the env would clip such controls
-    and miss the optimum's active constraints by as much). ``objective_scaling``: Ipopt's
-    ``obj_scaling_factor`` (see :data:`TINY_OBJECTIVE`)."""
+    as MuJoCo agrees with it), the transcription of every generic reference; an env that holds
+    each action for several plant steps (``action_hold``) gets the same blocking of the
+    controls. Ipopt keeps to the control bounds exactly (its default relaxes them by 1e-8: the
+    env would clip such controls and miss the optimum's active constraints by as much).
+    ``objective_scaling``: Ipopt's ``obj_scaling_factor`` (see :data:`TINY_OBJECTIVE`)."""
     u = env.unwrapped
     options: dict[str, Any] | None = (
         {"ipopt.bound_relax_factor": 0.0} if solver == "ipopt" else None
@@ -210,7 +211,11 @@ def env_shooting(
     if objective_scaling is not None and options is not None:
         options["ipopt.obj_scaling_factor"] = float(objective_scaling)
     return MultipleShooting(
-        u.problem, solver=solver, solver_options=options, simulator=getattr(u, "simulator", None)
+        u.problem,
+        solver=solver,
+        solver_options=options,
+        simulator=getattr(u, "simulator", None),
+        hold=getattr(u, "action_hold", 1),
     )
 
 

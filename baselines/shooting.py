@@ -36,6 +36,11 @@ class MultipleShooting(Transcription):
             time no longer grows with the stage's expression size times ``N`` (the truck's 1 s
             episode: 5 s instead of 76 s to build), an iteration costs more on small problems.
             Default (None): mapped from :data:`MAPPED_FROM` intervals on.
+        hold: control blocking, one control for every ``hold`` intervals (an env's
+            ``action_hold``): the NLP keeps every grid state, the gap constraints and the path
+            constraints of all ``N`` intervals, and has ``N / hold`` controls, so that its
+            optimum is the optimum of the env that holds each action ``hold`` plant steps (the
+            controls of a solution are one per held action, ``N / hold`` rows).
     """
 
     method = "shooting"
@@ -46,12 +51,20 @@ class MultipleShooting(Transcription):
         n_intervals: int | None = None,
         simulator: Simulator | None = None,
         mapped: bool | None = None,
+        hold: int = 1,
         **kwargs: Any,
     ):
+        from ocp_envs.core.env import check_action_hold
+
         self._simulator = simulator
         if mapped not in (None, True, False):
             raise ValueError(f"mapped = {mapped!r} must be True, False or None (by the grid size)")
         n = problem.task.n_steps if n_intervals is None else n_intervals
+        if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+            raise ValueError(f"n_intervals = {n!r} must be an integer >= 1")
+        self.hold = check_action_hold(hold, n)
+        if self.hold > 1 and kwargs.get("solver", "ipopt") == "fatrop":
+            raise ValueError("hold > 1 has no uniform stage structure: use solver='ipopt'")
         self.mapped = bool(
             mapped if mapped is not None else (isinstance(n, int) and n >= MAPPED_FROM)
         )
@@ -87,7 +100,8 @@ class MultipleShooting(Transcription):
         X = b.variable("x", ca.SX.sym("x_0", m.nx), x_lo, x_hi, 0.0)
         for k in range(N):
             w_before, g_before = b.n, len(b.lbg)
-            U = b.variable("u", ca.SX.sym(f"u_{k}", m.nu), u_lo, u_hi, 0.0)
+            if k % self.hold == 0:  # a new control every `hold` intervals
+                U = b.variable("u", ca.SX.sym(f"u_{k // self.hold}", m.nu), u_lo, u_hi, 0.0)
             xn, q = step(
                 X,
                 U,
@@ -104,7 +118,7 @@ class MultipleShooting(Transcription):
             X = b.variable("x", ca.SX.sym(f"x_{k + 1}", m.nx), x_lo, x_hi, 0.0)
             b.equal(X - xn)  # x_{k+1} - F(x_k, u_k), as fatrop expects
             b.below_zero(g_path)
-            if k == 0:
+            if k == 0 and self.hold == 1:
                 self._mark_stages(w_before, g_before)
         b.below_zero(pr.path_expr(X, U, self._w_grid[N], p, self._r_grid[N], state_bounds=False))
         b.below_zero(pr.terminal_expr(X, p))
@@ -117,21 +131,31 @@ class MultipleShooting(Transcription):
         pr, m, b, N = self.problem, self.problem.model, self.nlp_builder, self.N
         x_lo, x_hi = m.state_bounds
         u_lo, u_hi = m.control_bounds
-        nz = m.nu + m.nx
-        # the decision variables x_0, (u_0, x_1), ..., (u_{N-1}, x_N): one symbol, stage order
-        V = ca.MX.sym("V", m.nx + nz * N)
+        k = self.hold
+        M = N // k  # held controls
+        nz = m.nu + k * m.nx
+        # the decision variables x_0, (u_0, x_1 .. x_k), (u_1, x_k+1 .. x_2k), ...: one symbol,
+        # stage order (a stage: one held control and the k grid states it reaches)
+        V = ca.MX.sym("V", m.nx + nz * M)
         b.w.append(V)
-        b.lbw += [*x_lo, *np.tile(np.concatenate([u_lo, x_lo]), N)]
-        b.ubw += [*x_hi, *np.tile(np.concatenate([u_hi, x_hi]), N)]
+        block_lo = np.concatenate([u_lo, np.tile(x_lo, k)])
+        block_hi = np.concatenate([u_hi, np.tile(x_hi, k)])
+        b.lbw += [*x_lo, *np.tile(block_lo, M)]
+        b.ubw += [*x_hi, *np.tile(block_hi, M)]
         b.w0 += [0.0] * V.numel()
         b.slices["x"] = [slice(0, m.nx)] + [
-            slice(m.nx + k * nz + m.nu, m.nx + (k + 1) * nz) for k in range(N)
+            slice(
+                m.nx + (j // k) * nz + m.nu + (j % k) * m.nx,
+                m.nx + (j // k) * nz + m.nu + (j % k + 1) * m.nx,
+            )
+            for j in range(N)
         ]
-        b.slices["u"] = [slice(m.nx + k * nz, m.nx + k * nz + m.nu) for k in range(N)]
+        b.slices["u"] = [slice(m.nx + j * nz, m.nx + j * nz + m.nu) for j in range(M)]
         b.n = V.numel()
-        Z = ca.reshape(V[m.nx :], nz, N)
-        U = Z[: m.nu, :]
-        X = ca.horzcat(V[: m.nx], Z[m.nu :, :])
+        Z = ca.reshape(V[m.nx :], nz, M)
+        Uh = Z[: m.nu, :]
+        U = Uh if k == 1 else ca.reshape(ca.repmat(Uh, k, 1), m.nu, N)  # u_j on k intervals
+        X = ca.horzcat(V[: m.nx], ca.reshape(Z[m.nu :, :], m.nx, N))
         path = ca.Function(
             "path", [xs, us, w0, ps, r0], [pr.path_expr(xs, us, w0, ps, r0, state_bounds=False)]
         )
@@ -146,10 +170,11 @@ class MultipleShooting(Transcription):
         G = path.map(N, "thread", 2)(X[:, :N], U, W[:, :N], P, R[:, :N])
         ng = G.shape[0]
         # per stage: the gap x_{k+1} - F(x_k, u_k), then its path constraints (fatrop's order)
-        b.g.append(ca.vec(ca.vertcat(X[:, 1:] - Xn, G)))
+        b.g.append(ca.vec(ca.vertcat(X[:, 1:] - Xn, G)))  # rows in grid order
         b.lbg += ([0.0] * m.nx + [-math.inf] * ng) * N
         b.ubg += [0.0] * ((m.nx + ng) * N)
-        self._stage_w, self._stage_g = nz, m.nx + ng
+        if k == 1:
+            self._stage_w, self._stage_g = nz, m.nx + ng
         b.below_zero(path(X[:, N], U[:, N - 1], W[:, N], self._p, R[:, N]))
         terminal = ca.Function("terminal", [xs, ps], [pr.terminal_expr(xs, ps)])
         b.below_zero(terminal(X[:, N], self._p))
@@ -157,6 +182,42 @@ class MultipleShooting(Transcription):
         J = ca.sum2(Q) + mayer(X[:, N], self._p)
         self._register_final_time()
         return -pr.task.sign * J
+
+    def _guess(self, x0, p, w, r, u=None):
+        """As the base's, with ``u`` one row per held control (``N / hold``) or per interval."""
+        if u is not None and self.hold > 1:
+            u = np.asarray(u, dtype=float).reshape(-1, self.problem.model.nu)
+            if u.shape[0] == self.N // self.hold:
+                u = np.repeat(u, self.hold, axis=0)
+        return super()._guess(x0, p, w, r, u)
+
+    def guess_from_trajectory(self, xs: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """As the base's; with ``hold > 1``, ``u`` has one row per interval (the first of each
+        held block is taken) or one per held control."""
+        if self.hold == 1:
+            return super().guess_from_trajectory(xs, u)
+        m = self.problem.model
+        xs = np.asarray(xs, dtype=float).reshape(self.N + 1, m.nx)
+        u = np.asarray(u, dtype=float).reshape(-1, m.nu)
+        if u.shape[0] == self.N:
+            u = u[:: self.hold]
+        if u.shape[0] != self.N // self.hold:
+            raise ValueError(
+                f"u has {u.shape[0]} rows; expected {self.N} (intervals) or "
+                f"{self.N // self.hold} (held controls)"
+            )
+        b = self.nlp_builder
+        w0 = self.default_guess()
+        for j, idx in enumerate(b.index("x")):
+            w0[idx] = xs[j]
+        for j, idx in enumerate(b.index("u")):
+            w0[idx] = u[j]
+        return w0
+
+    def stage_length(self) -> tuple[int, int]:
+        if self.hold > 1:
+            raise ValueError("hold > 1: the stages are not uniform (no shifted warm start)")
+        return super().stage_length()
 
 
 def largest_multipliers(tr: MultipleShooting, sol: Any) -> dict[str, float]:

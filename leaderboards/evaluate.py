@@ -151,9 +151,12 @@ def run_episode(env: gym.Env, policy: Policy, seed: int, record: bool = False) -
         total += reward
         done = terminated or truncated
         if info["violation"] > 0.0:  # the env's own largest violation of the step
-            w, path, term = _violations(info["constraints"], final=done)
-            worst = max(worst, w)
-            integrated += dt * path + term
+            # a held action: every plant step's constraints (terminal ones at the last)
+            plant = info.get("held_constraints") or [info["constraints"]]
+            for i, g in enumerate(plant, 1):
+                w, path, term = _violations(g, final=done and i == len(plant))
+                worst = max(worst, w)
+                integrated += dt * path + term
         if record:
             xs.append(base.state.tolist())
             us.append(np.asarray(action, dtype=float).ravel().tolist())

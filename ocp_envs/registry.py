@@ -20,6 +20,8 @@ class EnvInfo:
     summary: str
     reference: str  # the reference value of the default configuration, with its source
     certified: float | None = None  # J* of the default configuration (`ocp-envs solve`)
+    kwargs: tuple[tuple[str, object], ...] = ()  # arguments the id fixes (a variant of an env)
+    variant_of: str | None = None  # the env this id is a variant of (same plant and task)
 
 
 ENVS: tuple[EnvInfo, ...] = (
@@ -37,6 +39,16 @@ ENVS: tuple[EnvInfo, ...] = (
         reference="J* = 0.02179830 mm^2 s (5 s); P-loop 200 V/m: amplitude ratio 0.966, max "
         "error 8.5 mm (docs/models/hydraulic_rig.md §Reference values)",
         certified=0.02179829716,
+    ),
+    EnvInfo(
+        id="ocp_envs/HydraulicRigSine10ms-v0",
+        entry_point="ocp_envs.plants.hydraulic_rig.env:HydraulicRigSineEnv",
+        summary="HydraulicRigSine-v0 with each action held 10 ms (100 Hz control, 1 kHz plant)",
+        reference="J* = 0.05568300 mm^2 s (5 s, controls held 10 ms; 2.55 x the 1 ms env's "
+        "0.02179830)",
+        certified=0.05568300114,
+        kwargs=(("action_hold", 10),),
+        variant_of="ocp_envs/HydraulicRigSine-v0",
     ),
     EnvInfo(
         id="ocp_envs/HydraulicRigSeismic-v0",
@@ -82,6 +94,14 @@ ENVS: tuple[EnvInfo, ...] = (
         "truck over the bump at 10 m/s, 0-3 s: RMS a_seat 0.63 m/s^2, max 1.65 m/s^2 "
         "(docs/models/truck.md §Reference values)",
     ),
+    EnvInfo(
+        id="ocp_envs/TruckRideComfort10ms-v0",
+        entry_point="ocp_envs.plants.truck.env:TruckRideComfortEnv",
+        summary="TruckRideComfort-v0 with each force held 10 ms (100 Hz control, 1 kHz plant)",
+        reference="per-episode optimum, force held 10 ms (random road per episode)",
+        kwargs=(("action_hold", 10),),
+        variant_of="ocp_envs/TruckRideComfort-v0",
+    ),
 )
 
 
@@ -89,7 +109,7 @@ def register_all() -> None:
     """Register every env of the project with Gymnasium (idempotent)."""
     for info in ENVS:
         if info.id not in gym.registry:
-            gym.register(id=info.id, entry_point=info.entry_point)
+            gym.register(id=info.id, entry_point=info.entry_point, kwargs=dict(info.kwargs))
 
 
 def env_ids() -> list[str]:

@@ -29,6 +29,8 @@ SHORT = {
     "ocp_envs/HydraulicRigSeismic-v0": {"duration": 2.0, "record": 0},
     "ocp_envs/TruckRideComfort-v0": {"duration": 0.3},
 }
+for _base in ("HydraulicRigSine", "TruckRideComfort"):  # held 10 ms
+    SHORT[f"ocp_envs/{_base}10ms-v0"] = SHORT[f"ocp_envs/{_base}-v0"]
 SKIP = {"certified-optimum", "ppo", "sac", "td3"}  # replayed / learned: checked below
 
 

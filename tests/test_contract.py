@@ -28,6 +28,8 @@ KWARGS = {
     # RK4 substep: the optimum on that map in ~30 s
     "ocp_envs/TruckRideComfort-v0": {"road": "bump", "speed": 40.0, "duration": 0.5, "substeps": 1},
 }
+for _base in ("HydraulicRigSine", "TruckRideComfort"):  # held 10 ms
+    KWARGS[f"ocp_envs/{_base}10ms-v0"] = KWARGS[f"ocp_envs/{_base}-v0"]
 SEED = 1000
 GENERIC = (  # certified by multiple shooting on the env's map: the NLP's multipliers are there
     "ocp_envs/BatchReactor-v0",
@@ -35,6 +37,7 @@ GENERIC = (  # certified by multiple shooting on the env's map: the NLP's multip
     "ocp_envs/ManutecR3Obstacle-v0",
     "ocp_envs/ManutecR3Reach-v0",
     "ocp_envs/TruckRideComfort-v0",
+    "ocp_envs/TruckRideComfort10ms-v0",
 )
 
 
@@ -136,7 +139,7 @@ def test_the_penalty_weight_exceeds_the_certified_optimums_multipliers(env_id, o
 def test_the_rigs_stroke_constraint_is_inactive_at_the_optimum(optimum):
     """The rig's only constraint, the stroke, has multiplier 0 at the optimum (it stays away
     from +-0.2 m), so any positive weight makes the penalty exact."""
-    for env_id in ("ocp_envs/HydraulicRigSine-v0", "ocp_envs/HydraulicRigSeismic-v0"):
+    for env_id in [e for e in KWARGS if "HydraulicRig" in e]:
         env = gym.make(env_id, **KWARGS[env_id])
         env.reset(seed=SEED)
         worst = -np.inf

@@ -48,6 +48,10 @@ SEISMIC = "ocp_envs/HydraulicRigSeismic-v0"
 MIN_TIME = "ocp_envs/ManutecR3MinTime-v0"
 REACH = "ocp_envs/ManutecR3Reach-v0"
 TRUCK = "ocp_envs/TruckRideComfort-v0"
+HELD = {  # the variants that hold each action 10 ms: configured as the env they vary
+    "ocp_envs/HydraulicRigSine10ms-v0": SINE,
+    "ocp_envs/TruckRideComfort10ms-v0": TRUCK,
+}
 
 NOMINAL: dict[str, dict[str, Any]] = {
     "ocp_envs/BatchReactor-v0": {},
@@ -77,8 +81,10 @@ RANDOM: dict[str, dict[str, Any]] = {
 }
 """Every source of randomness the env offers switched on, each at its largest allowed size or
 close to it (the noise then clips observations at the sensor ranges)."""
+for _held, _base in HELD.items():
+    NOMINAL[_held], RANDOM[_held] = NOMINAL[_base], RANDOM[_base]
 
-RANDOM_BY_DEFAULT = {SEISMIC, REACH, TRUCK}
+RANDOM_BY_DEFAULT = {SEISMIC, REACH, TRUCK, *(h for h, b in HELD.items() if b in (SEISMIC, TRUCK))}
 """Envs whose default configuration draws something per episode (a fresh record; the start
 and the target; a random road)."""
 
@@ -109,16 +115,22 @@ def make(env_id: str, variant: str = "nominal") -> gym.Env:
     return gym.make(env_id, **(NOMINAL if variant == "nominal" else RANDOM)[env_id])
 
 
+def env_steps(env: gym.Env) -> int:
+    """The episode's env steps: its plant steps over the action hold."""
+    u = env.unwrapped
+    return u.problem.task.n_steps // u.action_hold
+
+
 def uniform_actions(env: gym.Env, seed: int, n: int | None = None) -> np.ndarray:
     """``n`` (default: the horizon) actions drawn uniformly from the action space."""
-    n = env.unwrapped.problem.task.n_steps if n is None else n
+    n = env_steps(env) if n is None else n
     space = env.action_space
     return np.random.default_rng(seed).uniform(space.low, space.high, (n, *space.shape))
 
 
 def bang_bang_actions(env: gym.Env, seed: int) -> np.ndarray:
     space = env.action_space
-    n = env.unwrapped.problem.task.n_steps
+    n = env_steps(env)
     pick = np.random.default_rng(seed).integers(0, 2, (n, *space.shape)).astype(bool)
     return np.where(pick, space.high, space.low)
 
@@ -198,7 +210,7 @@ def test_the_same_seed_gives_the_same_episode_bit_for_bit(env_id, variant):
     b = episode(make(env_id, variant), SEED, actions)  # a fresh env
     episode(first, SEED + 1, actions)  # another episode in between ...
     c = episode(first, SEED, actions)  # ... then the seed again: the env is reseeded
-    assert len(a["rewards"]) == first.unwrapped.problem.task.n_steps or a["flags"][-1][0]
+    assert len(a["rewards"]) == env_steps(first) or a["flags"][-1][0]
     assert_identical(a, b, "fresh env")
     assert_identical(a, c, "reused env")
 
@@ -332,12 +344,13 @@ def test_step_before_reset_and_after_the_end_raises(env_id):
     with pytest.raises(RuntimeError, match=r"never-started episode; call reset\(\) first"):
         u.step(a)
     for attempt in range(2):
-        run = episode(env, SEED, np.repeat(a[None], u.problem.task.n_steps, axis=0))
+        run = episode(env, SEED, np.repeat(a[None], env_steps(env), axis=0))
         assert any(run["flags"][-1]), run["flags"][-1]
         for _ in range(2):  # the end stays the end
             with pytest.raises(RuntimeError, match=r"finished or never-started episode"):
                 env.step(a)
-        assert u.step_index == len(run["rewards"]), attempt  # nothing was stepped
+        # nothing was stepped (step_index counts plant steps)
+        assert u.step_index == len(run["rewards"]) * u.action_hold, attempt
 
 
 @pytest.mark.parametrize("variant", VARIANTS)
@@ -345,7 +358,7 @@ def test_step_before_reset_and_after_the_end_raises(env_id):
 def test_terminated_and_truncated_as_documented(env_id, variant):
     env = make(env_id, variant)
     task = env.unwrapped.problem.task
-    n = task.n_steps
+    n = env_steps(env)
     for seed, actions in ((0, uniform_actions(env, 11)), (1, bang_bang_actions(env, 12))):
         run = episode(env, seed, actions)
         steps = zip(run["flags"], run["infos"][1:], strict=True)
@@ -412,8 +425,10 @@ def test_info_carries_the_core_keys_with_consistent_finite_values(env_id, varian
         g = info["constraints"]
         for c, v in g.items():
             assert_finite_number(v, f"step {k}: {c}")
-        assert info["time"] == pytest.approx(k * task.dt, rel=1e-12)
+        assert info["time"] == pytest.approx(k * u.action_hold * task.dt, rel=1e-12)
         assert info["action_clipped"] is False and info["action_violation"] == 0.0
+        if u.action_hold > 1:  # over the held plant steps: test_a_held_action_is_...
+            continue
         # violation: the largest positive path constraint (terminal ones at the final step)
         end = k == len(infos)
         counted = [v for c, v in g.items() if end or not c.startswith("terminal:")]
@@ -432,3 +447,46 @@ def test_info_carries_the_core_keys_with_consistent_finite_values(env_id, varian
     env.reset(seed=SEED)
     np.testing.assert_array_equal(u.state, x0)
     assert dict(u.parameters) == info0["parameters"]
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+@pytest.mark.parametrize("env_id", sorted(HELD))
+def test_a_held_action_is_that_many_plant_steps_of_the_env_it_varies(env_id, variant):
+    """One step of a ``...10ms-v0`` env is ``action_hold`` steps of its 1 kHz env with the
+    action repeated: the same observations (noise included) at the held steps' ends, the
+    objective, the l1 violation and the time; the reward is the sum of the plant steps'
+    rewards, ``info["violation"]`` their largest violation and ``info["held_constraints"]``
+    their constraint values."""
+    from ocp_envs.registry import get_info
+
+    held = make(env_id, variant)
+    base = gym.make(
+        get_info(env_id).variant_of, **(NOMINAL if variant == "nominal" else RANDOM)[env_id]
+    )
+    k = held.unwrapped.action_hold
+    assert k == 10 and base.unwrapped.action_hold == 1
+    actions = uniform_actions(held, seed=5)
+    for seed in (0, 1):
+        oh, ih = held.reset(seed=seed)
+        ob, ib = base.reset(seed=seed)
+        np.testing.assert_array_equal(oh, ob)
+        assert ih["objective"] == ib["objective"]
+        for j, a in enumerate(actions):
+            rewards, worst, plant = [], 0.0, []
+            for _ in range(k):
+                ob, rb, tb, trb, ib = base.step(a)
+                rewards.append(rb)
+                worst = max(worst, ib["violation"])
+                plant.append(ib["constraints"])
+            oh, rh, th, trh, ih = held.step(a)
+            np.testing.assert_array_equal(oh, ob)
+            assert (th, trh) == (tb, trb), j
+            assert rh == pytest.approx(sum(rewards), rel=1e-12, abs=1e-12), j
+            assert ih["violation"] == worst, j
+            for key in ("objective", "l1_violation", "time"):
+                assert ih[key] == ib[key], (j, key)
+            assert ih["constraints"] == ib["constraints"], j
+            assert ih["held_constraints"] == plant, j
+            if th or trh:
+                break
+        assert th and j == len(actions) - 1

@@ -131,6 +131,12 @@ class EpisodeNLP:
     constraints ``x_k+1 = F(x_k, u_k, ...)``; objective ``sum_k dJ_k`` = the env's
     ``info["objective"]`` (no Mayer term, ``phi = 0``).
 
+    An env that holds each action ``k = action_hold`` plant steps gets the same NLP with the
+    controls blocked: one control per ``k`` plant steps, every plant step's state a variable
+    with its stroke bound (the env penalises the stroke at every plant step); the graph is the
+    same one-step map mapped over the plant steps, so building and compiling cost what they
+    cost without the hold.
+
     With ``jit`` not False and a C compiler on PATH, the NLP's functions (objective,
     constraints, their gradient, Jacobian and the Lagrangian's Hessian) are generated as C,
     compiled once and cached (:func:`ocp_envs.core.compiled.compiled_library`, under
@@ -164,14 +170,26 @@ class EpisodeNLP:
         e = ca.SX(0, 1)
         out = step(xs, us, e, e, ps, r0, r1, 0.0, ca.SX.zeros(m.ny))
         F = ca.Function("rig_one_step", [xs, us, ps, r0, r1], [out[0], out[1]])
-        w = ca.MX.sym("w", (nx + 1) * N)
-        W = ca.reshape(w, nx + 1, N)  # column k: (u_k, x_k+1)
+        # an env holding each action k plant steps: one control per k plant steps, every
+        # plant step's state a variable (the stroke bounded there, as the env penalises it)
+        k = self.hold = rig.action_hold
+        M = self.n_controls = N // k
+        L = 1 + k * nx
+        w = ca.MX.sym("w", L * M)
+        W = ca.reshape(w, L, M)  # column j: (u_j, x_jk+1 .. x_(j+1)k)
         x0 = ca.MX.sym("x0", nx)
         p = ca.MX.sym("p", npar)
         R = ca.MX.sym("R", N + 1)
-        X = W[1:, :]
-        Xn, dJ = F.map(N)(ca.horzcat(x0, X[:, :-1]), W[0, :], ca.repmat(p, 1, N), R[:-1].T, R[1:].T)
-        nlp = {"x": w, "p": ca.vertcat(x0, p, R), "f": ca.sum2(dJ), "g": ca.vec(Xn - X)}
+        X = ca.reshape(W[1:, :], nx, N)
+        U = W[0, :] if k == 1 else ca.reshape(ca.repmat(W[0, :], k, 1), 1, N)
+        args = (ca.horzcat(x0, X[:, :-1]), U, ca.repmat(p, 1, N), R[:-1].T, R[1:].T)
+        Xn, dJ = F.map(N)(*args)
+        g = ca.vec(Xn - X)
+        uh = ca.MX.sym("u", 1, M)
+        u_plant = uh if k == 1 else ca.reshape(ca.repmat(uh, k, 1), 1, N)
+        rollout_x = F.mapaccum(N)(x0, u_plant, *args[2:])[0]
+        self._simulate = ca.Function("rig_held_rollout", [x0, uh, p, R], [rollout_x])
+        nlp = {"x": w, "p": ca.vertcat(x0, p, R), "f": ca.sum2(dJ), "g": g}
         opts = {
             "print_time": False,
             "ipopt.print_level": 0,
@@ -192,12 +210,12 @@ class EpisodeNLP:
         if jit is not False:
             solver, self.jit = _compiled_nlp(solver, opts, jit)
         self.solver = solver
-        lo = np.full((nx + 1, N), -np.inf)
-        hi = np.full((nx + 1, N), np.inf)
+        lo = np.full((L, M), -np.inf)
+        hi = np.full((L, M), np.inf)
         lo[0], hi[0] = -U_MAX, U_MAX
         iy = m.state_names.index("y")
         (y_lo, y_hi) = m.state_bounds[0][iy], m.state_bounds[1][iy]
-        lo[1 + iy], hi[1 + iy] = y_lo, y_hi
+        lo[1 + iy :: nx], hi[1 + iy :: nx] = y_lo, y_hi
         self._lbx, self._ubx = lo.T.ravel(), hi.T.ravel()
         self.build_seconds = time.perf_counter() - t0
         EpisodeNLP.builds += 1
@@ -211,23 +229,31 @@ class EpisodeNLP:
         x: np.ndarray,
     ) -> dict[str, Any]:
         """Solve for initial state ``x0``, parameter vector ``parameters`` (model order),
-        reference grid ``reference`` (``n_steps + 1`` values), from the guess controls ``u``
-        (``n_steps``) and states ``x`` (``n_steps + 1`` rows, ``x[0] = x0``)."""
-        N, nx = self.n_steps, self.nx
+        reference grid ``reference`` (``n_steps + 1`` plant-step values), from the guess
+        controls ``u`` (one per env step: ``n_steps / action_hold``) and the states ``x`` the
+        env steps reach (``n_steps / action_hold + 1`` rows, ``x[0] = x0``; with a hold, the
+        plant steps' states in between are simulated from ``u`` on the env's map)."""
+        N, M, nx = self.n_steps, self.n_controls, self.nx
         reference = np.asarray(reference, dtype=float).ravel()
         u = np.asarray(u, dtype=float).reshape(-1)
         x = np.asarray(x, dtype=float)
-        if reference.size != N + 1 or u.size != N or x.shape != (N + 1, nx):
+        if reference.size != N + 1 or u.size != M or x.shape != (M + 1, nx):
             raise ValueError(
-                f"EpisodeNLP.solve needs a reference of {N + 1} values, {N} controls and "
-                f"{N + 1} x {nx} states; got {reference.size}, {u.size}, {x.shape}"
+                f"EpisodeNLP.solve needs a reference of {N + 1} values, {M} controls and "
+                f"{M + 1} x {nx} states; got {reference.size}, {u.size}, {x.shape}"
             )
-        w0 = np.vstack([np.clip(u, -U_MAX, U_MAX)[None, :], x[1:].T]).T.ravel()
+        u = np.clip(u, -U_MAX, U_MAX)
         pv = np.concatenate([np.asarray(x0, dtype=float), np.asarray(parameters, float), reference])
+        if self.hold == 1:
+            w0 = np.vstack([u[None, :], x[1:].T]).T.ravel()
+        else:  # the plant steps' states under the held guess controls, from x0
+            xs = np.array(self._simulate(x0, u[None, :], parameters, reference))  # nx x N
+            blocks = xs.T.reshape(M, self.hold * nx)
+            w0 = np.hstack([u[:, None], blocks]).ravel()
         t0 = time.perf_counter()
         sol = self.solver(x0=w0, p=pv, lbx=self._lbx, ubx=self._ubx, lbg=0.0, ubg=0.0)
         stats = self.solver.stats()
-        W = np.array(sol["x"]).reshape(N, nx + 1)
+        W = np.array(sol["x"]).reshape(M, 1 + self.hold * nx)
         return {
             "u": np.clip(W[:, :1], -U_MAX, U_MAX),
             "objective": float(sol["f"]),
@@ -270,7 +296,12 @@ def episode_nlp(env: gym.Env, jit: bool | None = None) -> EpisodeNLP:
     if not isinstance(rig, HydraulicRigEnv):
         raise ValueError(f"episode_nlp needs a hydraulic rig env, got {type(rig).__name__}")
     blob = rig.step_function.function.serialize()
-    key = (hashlib.sha256(blob.encode()).hexdigest(), rig.problem.task.n_steps, jit)
+    key = (
+        hashlib.sha256(blob.encode()).hexdigest(),
+        rig.problem.task.n_steps,
+        rig.action_hold,
+        jit,
+    )
     if key not in _NLPS:
         _NLPS[key] = EpisodeNLP(env, jit=jit)
     return _NLPS[key]

@@ -20,7 +20,9 @@ A suite says, with ordinary imports and nothing looked up by name:
 - ``manutec-r3`` (:mod:`leaderboards.suites.manutec_r3`): ``ManutecR3*``; each episode's
   optimum on the env's map;
 - ``truck`` (:mod:`leaderboards.suites.truck`): ``TruckRideComfort-v0``; each episode's optimum
-  on its own road.
+  on its own road;
+- ``hydraulic-rig-10ms``, ``truck-10ms``: the ``...10ms-v0`` variants (each action held 10 ms),
+  the same episodes, with the optimum under that hold and the controllers that work at 100 Hz.
 
 A new plant adds a module here with its ``SUITE`` and one line in :func:`all_suites`.
 """
@@ -50,10 +52,13 @@ class Suite:
     robust_kwargs: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     default_env_ids: tuple[str, ...] = ()
     score_scale: Literal["linear", "log"] = "linear"
+    full_rl_seeds: int = 5  # training seeds of each learned entry at the full budget
 
     def __post_init__(self) -> None:
         if self.score_scale not in ("linear", "log"):
             raise ValueError(f"score_scale = {self.score_scale!r} must be 'linear' or 'log'")
+        if not (isinstance(self.full_rl_seeds, int) and 3 <= self.full_rl_seeds <= 100):
+            raise ValueError(f"full_rl_seeds = {self.full_rl_seeds!r} must be in [3, 100]")
         names = [e.name for e in self.entries]
         if len(set(names)) != len(names):
             raise ValueError(f"suite {self.name!r}: entry names repeat: {names}")
@@ -77,6 +82,13 @@ class Suite:
 
     def entry_map(self) -> dict[str, Entry]:
         return {e.name: e for e in self.entries}
+
+    def seeds_of(self, entry: Entry, budget: str) -> tuple[int, ...]:
+        """The training seeds of ``entry`` in a sweep of ``budget``: a learned entry trains on
+        ``full_rl_seeds`` seeds at the full budget, on its own (three) at the quick one."""
+        if entry.kind == "learned" and budget == "full":
+            return tuple(range(self.full_rl_seeds))
+        return entry.seeds
 
 
 def per_episode(solve: Callable[[str, dict[str, Any], list[int]], References], method: str):
@@ -103,7 +115,14 @@ def per_episode(solve: Callable[[str, dict[str, Any], list[int]], References], m
 def _suites():
     from leaderboards.suites import batch_reactor, hydraulic_rig, manutec_r3, truck
 
-    return (batch_reactor.SUITE, hydraulic_rig.SUITE, manutec_r3.SUITE, truck.SUITE)
+    return (
+        batch_reactor.SUITE,
+        hydraulic_rig.SUITE,
+        hydraulic_rig.SUITE_10MS,
+        manutec_r3.SUITE,
+        truck.SUITE,
+        truck.SUITE_10MS,
+    )
 
 
 def all_suites() -> tuple[Suite, ...]:

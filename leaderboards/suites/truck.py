@@ -10,6 +10,7 @@ from leaderboards.entries import FLOORS, GENERIC, LEARNED, plant_entry
 from leaderboards.suites import Suite, certified_references
 
 RIDE = "ocp_envs/TruckRideComfort-v0"
+RIDE_10MS = "ocp_envs/TruckRideComfort10ms-v0"
 
 ENV_KWARGS = {RIDE: {"duration": 1.0, "substeps": 1}}
 """The env arguments under which the truck is scored: the default road (a fresh ISO 8608
@@ -44,3 +45,23 @@ SUITE = Suite(
     robust_kwargs={RIDE: ROBUST},
     score_scale="log",
 )
+
+SUITE_10MS = Suite(
+    name="truck-10ms",
+    env_ids=(RIDE_10MS,),
+    entries=(
+        GENERIC["certified-optimum"],
+        # the controllers that work at a 100 Hz sample-and-hold (the preview LQR and NMPC are
+        # designed on the 1 ms step: held 10 ms, the LQR destabilises the seat)
+        plant_entry("passive", "controller", build_passive),
+        plant_entry("skyhook", "controller", build_skyhook),
+        *LEARNED,
+        *FLOORS,
+    ),
+    references=certified_references,
+    env_kwargs={RIDE_10MS: ENV_KWARGS[RIDE]},
+    robust_kwargs={RIDE_10MS: ROBUST},
+    score_scale="log",
+)
+"""The truck with the seat force held 10 ms: the same episodes as :data:`SUITE` (1 s, one RK4
+substep, a road per seed), 100 actions per episode; ``J*`` is the optimum under that hold."""

@@ -67,6 +67,21 @@ def _stream(key: int, index: int) -> np.random.Generator:
     return np.random.Generator(np.random.PCG64(np.random.SeedSequence([key, index])))
 
 
+def check_action_hold(action_hold: object, n_steps: int) -> int:
+    """``action_hold`` as an int that divides the episode's ``n_steps`` plant steps."""
+    if isinstance(action_hold, bool) or not isinstance(action_hold, int | np.integer):
+        raise ValueError(f"action_hold = {action_hold!r} must be an integer >= 1 (plant steps)")
+    k = int(action_hold)
+    if k < 1 or k > n_steps or n_steps % k:
+        divisors = [d for d in range(1, min(n_steps, 1000) + 1) if n_steps % d == 0]
+        shown = ", ".join(map(str, divisors[:12])) + (", ..." if len(divisors) > 12 else "")
+        raise ValueError(
+            f"action_hold = {action_hold!r} must divide the episode's {n_steps} plant steps "
+            f"(allowed: {shown})"
+        )
+    return k
+
+
 class SimulationError(RuntimeError):
     """The simulated plant left the domain where the model is valid (a non-finite state)."""
 
@@ -108,6 +123,17 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
     trajectories to 1e-12). The environment variable ``OCP_ENVS_JIT=0`` turns ``None`` into
     ``False`` (the test suite does this: each of its tests has its own empty cache).
 
+    ``action_hold = k``: each action is held for ``k`` plant steps (``k`` divides ``n_steps``):
+    one env step is exactly ``k`` steps of the env with ``action_hold = 1`` given the same
+    action ``k`` times (trajectory, objective, reward summed, penalty at every plant step,
+    noise stream), its observation and ``info`` those of the last plant step with
+    ``info["violation"]`` the largest over the ``k`` and ``info["held_constraints"]`` the
+    constraint values of each of them (a list of ``k`` dicts; the last is
+    ``info["constraints"]``); an episode has ``n_steps / k`` env steps
+    (a free-final-time task can end inside a held action). ``step_index`` counts plant steps.
+    Its certified optimum is the plant's with the controls blocked the same way
+    (:class:`baselines.shooting.MultipleShooting`'s ``hold``).
+
     ``render_mode="rgb_array"``: :meth:`render` returns a plot of the episode so far (states with
     the task's references, controls, against time; :mod:`ocp_envs.core.render`). Only such an env
     records the episode; without a render mode the step is the plain one.
@@ -129,6 +155,7 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
         physics: Physics | None = None,
         constraint_penalty: float | None = None,
         jit: bool | None = False,
+        action_hold: int = 1,
     ):
         if jit not in (False, None, True):
             raise ValueError(
@@ -146,6 +173,7 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
         self.render_mode = render_mode
         self.problem = problem
         model, task = problem.model, problem.task
+        self.action_hold = check_action_hold(action_hold, task.n_steps)
         self.simulator = simulator or default_simulator(model, task.dt)
         if abs(self.simulator.dt - task.dt) > 1e-12 * task.dt:
             raise ValueError(f"simulator dt = {self.simulator.dt} != task dt = {task.dt}")
@@ -340,6 +368,7 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
 
     @property
     def step_index(self) -> int:
+        """Plant steps taken in this episode (``action_hold`` per env step)."""
         return self._k
 
     # ---- Gymnasium API ---------------------------------------------------------------------------
@@ -426,11 +455,41 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
         return obs.copy(), info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Apply ``action`` (clipped to the control bounds) for ``action_hold`` plant steps."""
         if self._needs_reset:
             raise RuntimeError(
                 "step() called on a finished or never-started episode; call reset() first"
             )
         violation = self._write_action(action)
+        reward, worst = 0.0, 0.0
+        held = [] if self.action_hold > 1 else None
+        for i in range(self.action_hold):
+            if i:
+                self._substep_done()
+            d, dV, viol, terminated, truncated = self._plant_step()
+            reward += self._sign * d - self.constraint_penalty * dV
+            if viol > worst:
+                worst = viol
+            if held is not None:
+                held.append(self._constraint_dict(self._out_gp, self._out_gt))
+            if terminated or truncated:
+                break
+        info = {
+            "objective": self._J,
+            "constraints": self._constraint_dict(self._out_gp, self._out_gt),
+            "violation": float(worst),
+            "l1_violation": self._V,
+            "time": float(self._in_t[0]),
+            "action_clipped": violation > 0.0,
+            "action_violation": violation,
+        }
+        if held is not None:
+            info["held_constraints"] = held
+        return self._out_obs.copy(), reward, terminated, truncated, info
+
+    def _plant_step(self) -> tuple[float, float, float, bool, bool]:
+        """One plant step with the control in ``_in_u``: ``(dJ, dV, largest violation,
+        terminated, truncated)``."""
         k1 = self._k + 1
         t1 = self._horizon * k1 / self._n_steps if k1 < self._n_steps else self._horizon
         self._in_t[0] = t1
@@ -471,17 +530,10 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
             if self._out_viol[1] > viol:
                 viol = self._out_viol[1]
         self._V += dV
-        info = {
-            "objective": self._J,
-            "constraints": self._constraint_dict(self._out_gp, self._out_gt),
-            "violation": float(viol),
-            "l1_violation": self._V,
-            "time": t1,
-            "action_clipped": violation > 0.0,
-            "action_violation": violation,
-        }
-        reward = self._sign * d - self.constraint_penalty * dV
-        return self._out_obs.copy(), reward, terminated, truncated, info
+        return d, dV, viol, terminated, truncated
+
+    def _substep_done(self) -> None:
+        """Called between the plant steps of one held action (the recording env records)."""
 
     # ---- rendering -------------------------------------------------------------------------------
     def _start_recording(self) -> None:
@@ -496,6 +548,7 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
         self._hist_n = 0
         self.reset = self._recording_reset
         self.step = self._recording_step
+        self._substep_done = self._record
 
     def _record(self) -> None:
         k = self._k

@@ -65,9 +65,21 @@ _COMMON_DOC = """
     specimen, its stiffness and yield displacement; ``info["parameters"]`` of ``reset`` lists
     the episode's values.
 
+    ## Action Rate
+    Each action is held for ``action_hold`` plant steps of 1 ms (default 1: a 1 kHz control
+    rate; ``HydraulicRigSine10ms-v0`` holds it 10 ms). A step of the env is then exactly
+    ``action_hold`` steps of the 1 kHz env with the action repeated: the same trajectory,
+    objective, penalty (every plant step's stroke violation counts) and noise stream; the
+    observation and ``info`` are those of the last plant step, with ``info["violation"]`` the
+    largest over them and ``info["held_constraints"]`` each one's constraints. The reference
+    preview stays 1 ms apart. The optimum under a hold comes from the same episode NLP with the
+    controls blocked (``baselines.hydraulic_rig.EpisodeNLP``); on the seismic records it does
+    not always converge (the stick-slip kink), so only the sine is registered held.
+
     ## Episode End
-    Terminated after ``duration / 1 ms`` steps; no truncation (the time is observed). A stroke
-    violation is reported in ``info["violation"]``; the table is not stopped mechanically.
+    Terminated after ``duration / (action_hold ms)`` steps; no truncation (the time is
+    observed). A stroke violation is reported in ``info["violation"]``; the table is not
+    stopped mechanically.
 
     ## Simulation
     The exact non-smooth plant (:mod:`ocp_envs.plants.hydraulic_rig.model`: Karnopp stick-slip
@@ -90,11 +102,16 @@ class HydraulicRigEnv(OCPEnv):
         substeps: int = 4,
         render_mode: str | None = None,
         constraint_penalty: float | None = None,
+        action_hold: int = 1,
     ):
         self.preview_steps = check_int("preview_steps", preview_steps, 0, 1000)
         sim = ProjectedRK4Simulator(problem.model, problem.dt, substeps)
         super().__init__(
-            problem, sim, render_mode=render_mode, constraint_penalty=constraint_penalty
+            problem,
+            sim,
+            render_mode=render_mode,
+            constraint_penalty=constraint_penalty,
+            action_hold=action_hold,
         )
         base = self.observation_space
         n = self.preview_steps + 1
@@ -192,6 +209,7 @@ class HydraulicRigSineEnv(HydraulicRigEnv):
     | ``parameter_perturbation`` | 0 | [0, 0.5] | relative half-width of the perturbation |
     | ``substeps`` | 4 | integer 1 ... 100 | RK4 substeps per 1 ms step |
     | ``constraint_penalty`` | 1e6 | [0, 1e12] mm^2/m | ``rho`` of the stroke's exact penalty |
+    | ``action_hold`` | 1 | integer dividing the episode's steps | 1 ms plant steps per action |
     | ``render_mode`` | None | None, ``"rgb_array"`` | plot of the episode (``y``, ``y_ref``, ...) |
 
     ## Reference values
@@ -218,6 +236,7 @@ class HydraulicRigSineEnv(HydraulicRigEnv):
         substeps: int = 4,
         render_mode: str | None = None,
         constraint_penalty: float | None = None,
+        action_hold: int = 1,
     ):
         amplitude = check_number("amplitude", amplitude, 0.0, 0.2, low_open=True)
         frequency = check_number("frequency", frequency, 0.0, 20.0, low_open=True)
@@ -228,7 +247,12 @@ class HydraulicRigSineEnv(HydraulicRigEnv):
         task = sine_task(model, amplitude, frequency, duration, preview_steps, noise, pert)
         problem = Problem(model, task, model.default_parameters())
         super().__init__(
-            problem, preview_steps, substeps, render_mode, constraint_penalty=constraint_penalty
+            problem,
+            preview_steps,
+            substeps,
+            render_mode,
+            constraint_penalty=constraint_penalty,
+            action_hold=action_hold,
         )
 
 
@@ -272,6 +296,7 @@ class HydraulicRigSeismicEnv(HydraulicRigEnv):
     | ``specimen`` | True | bool | mount the Bouc-Wen specimen |
     | ``substeps`` | 4 | integer 1 ... 100 | RK4 substeps per 1 ms step |
     | ``constraint_penalty`` | 1e6 | [0, 1e12] mm^2/m | ``rho`` of the stroke's exact penalty |
+    | ``action_hold`` | 1 | integer dividing the episode's steps | 1 ms plant steps per action |
     | ``render_mode`` | None | None, ``"rgb_array"`` | plot of the episode (``y``, ``y_ref``, ...) |
 
     ## Reference values
@@ -296,6 +321,7 @@ class HydraulicRigSeismicEnv(HydraulicRigEnv):
         substeps: int = 4,
         render_mode: str | None = None,
         constraint_penalty: float | None = None,
+        action_hold: int = 1,
     ):
         duration, preview_steps, noise, pert, substeps = _common_checks(
             duration, preview_steps, measurement_noise, parameter_perturbation, substeps
@@ -312,5 +338,10 @@ class HydraulicRigSeismicEnv(HydraulicRigEnv):
         task = seismic_task(model, duration, peak_d, peak_v, record, preview_steps, noise, pert)
         problem = Problem(model, task, model.default_parameters())
         super().__init__(
-            problem, preview_steps, substeps, render_mode, constraint_penalty=constraint_penalty
+            problem,
+            preview_steps,
+            substeps,
+            render_mode,
+            constraint_penalty=constraint_penalty,
+            action_hold=action_hold,
         )

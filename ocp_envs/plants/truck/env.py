@@ -98,9 +98,18 @@ class TruckRideComfortEnv(OCPEnv):
     inertias, springs, dampers; the equilibrium stays at 0: the preloads follow the masses);
     ``info["parameters"]`` of ``reset`` lists them.
 
+    ## Action Rate
+    Each action is held for ``action_hold`` plant steps of 1 ms (default 1: 1 kHz;
+    ``TruckRideComfort10ms-v0`` holds it 10 ms). A step of the env is then exactly
+    ``action_hold`` steps of the 1 kHz env with the action repeated: the same trajectory,
+    objective, penalty (every plant step's constraints count) and noise stream; the observation
+    and ``info`` are those of the last plant step, ``info["violation"]`` the largest over them.
+    The road preview stays 1 ms apart.
+
     ## Episode End
-    Terminated after ``duration / 1 ms`` steps; no truncation (the time is observed). A seat
-    travel beyond the rattle space is penalised, not stopped (the model has no end stops).
+    Terminated after ``duration / (action_hold ms)`` steps; no truncation (the time is
+    observed). A seat travel beyond the rattle space is penalised, not stopped (the model has
+    no end stops).
 
     ## Simulation
     RK4 with ``substeps`` (default 15, 1/15 ms) per 1 ms control interval, the force held,
@@ -133,6 +142,7 @@ class TruckRideComfortEnv(OCPEnv):
     | ``constraint_penalty`` | 1e4 | [0, 1e12] (m/s^2)^2 s / (m s) | ``rho`` of the exact penalty |
     | ``render_mode`` | None | None, ``"rgb_array"`` | plot of the episode (heaves, ``F``) |
     | ``jit`` | None | None, False, True | the step compiled to C (None: when a compiler is found) |
+    | ``action_hold`` | 1 | integer dividing the episode's steps | 1 ms plant steps per action |
 
     ## Reference values
     docs/models/truck.md §Reference values [V]: the passive truck (``F = 0``) over the bump at
@@ -159,6 +169,7 @@ class TruckRideComfortEnv(OCPEnv):
         render_mode: str | None = None,
         constraint_penalty: float | None = None,
         jit: bool | None = None,
+        action_hold: int = 1,
     ):
         model = ride_comfort_model(weighting)
         task = ride_comfort_task(
@@ -175,7 +186,12 @@ class TruckRideComfortEnv(OCPEnv):
         problem = Problem(model, task, model.default_parameters())
         sim = RK4Simulator(model, problem.dt, check_int("substeps", substeps, 1, 100))
         super().__init__(
-            problem, sim, render_mode=render_mode, constraint_penalty=constraint_penalty, jit=jit
+            problem,
+            sim,
+            render_mode=render_mode,
+            constraint_penalty=constraint_penalty,
+            jit=jit,
+            action_hold=action_hold,
         )
         base = self.observation_space
         n = self.preview_steps + 1
