@@ -60,6 +60,7 @@ class EntryContext:
     work_dir: Path
     reference_controls: dict[str, dict[int, np.ndarray]]  # split -> episode seed -> controls
     env_kwargs: dict[str, Any] = field(default_factory=dict)  # the leaderboard's env arguments
+    plateau: dict[str, Any] | None = None  # the score's anchors (j_star, j_random, scale)
 
 
 @dataclass(frozen=True)
@@ -169,6 +170,7 @@ def _learned(algo: str) -> Callable[[EntryContext], BuiltEntry]:
             out_dir=out,
             budget=ctx.budget,
             env_kwargs=ctx.env_kwargs or None,
+            plateau=plateau_criterion(ctx.plateau) if ctx.plateau else None,
         )
         policy = RLPolicy(out)
         policy.name = algo
@@ -178,10 +180,34 @@ def _learned(algo: str) -> Callable[[EntryContext], BuiltEntry]:
             res.env_steps,
             res.wall_seconds,
             curve,
-            {"algo": algo, "model": str(res.model_path), "budget": ctx.budget},
+            {
+                "algo": algo,
+                "model": str(res.model_path),
+                "budget": ctx.budget,
+                "cap": res.plateau["cap"] if res.plateau else None,
+                "plateau": res.plateau,
+            },
         )
 
     return build
+
+
+def plateau_criterion(anchors: dict[str, Any]) -> Any:
+    """The :class:`~baselines.rl.plateau.Plateau` of a learned job: evaluation episodes scored
+    as the leaderboard scores them (:func:`leaderboards.metrics.normalised_score`, capped, at
+    most 0 when violating), anchored at ``anchors["j_star"]`` and ``anchors["j_random"]`` (the
+    means over the sweep's nominal evaluation episodes) on the suite's ``scale``."""
+    from baselines.rl.plateau import Plateau
+    from leaderboards.metrics import episode_scores, normalised_score
+
+    j_star, j_random = float(anchors["j_star"]), float(anchors["j_random"])
+    scale = anchors["scale"]
+
+    def score(j: float, violated: bool) -> float:
+        raw = normalised_score(j, j_star, j_random, scale)
+        return float(episode_scores(np.array([raw]), np.array([violated]))[0])
+
+    return Plateau(score, description={"j_star": j_star, "j_random": j_random, "scale": scale})
 
 
 GENERIC: dict[str, Entry] = {

@@ -185,12 +185,7 @@ def scores(
     groups: dict[tuple[str, str, str], list[Mapping[str, Any]]] = defaultdict(list)
     for e in episodes:
         groups[(e["env_id"], e["split"], e["entry"])].append(e)
-    random_by_seed: dict[tuple[str, str, int], list[float]] = defaultdict(list)
-    for (env, split, entry), rows in groups.items():
-        if entry == "random":
-            for r in rows:
-                random_by_seed[(env, split, int(r["episode_seed"]))].append(r["objective"])
-    random_seed_mean = {k: float(np.mean(v)) for k, v in random_by_seed.items()}
+    random_seed_mean = _random_floors(groups)
     random_mean = {
         (env, split): float(np.mean([r["objective"] for r in rows]))
         for (env, split, entry), rows in groups.items()
@@ -216,17 +211,7 @@ def scores(
         steps = [job_info[k]["train_env_steps"] for k in seeds_jobs]
         secs = [job_info[k]["train_seconds"] for k in seeds_jobs]
         violating = np.array([r["max_violation"] > VIOLATION_TOL for r in rows])
-        raw = np.array(
-            [
-                normalised_score(
-                    float(r["objective"]),
-                    float(r["reference"]),
-                    random_seed_mean.get((env, split, int(r["episode_seed"])), math.nan),
-                    scale,
-                )
-                for r in rows
-            ]
-        )
+        raw = _raw_scores(rows, env, split, scale, random_seed_mean)
         beats = (raw > CAP + REFERENCE_TOL) & ~violating
         n_feasible = int((~violating).sum())
         mean = float(j.mean())
@@ -268,6 +253,59 @@ def scores(
         )
     )
     return out
+
+
+def _random_floors(
+    groups: Mapping[tuple[str, str, str], list[Mapping[str, Any]]],
+) -> dict[tuple[str, str, int], float]:
+    """``J_rand,i`` by (env, split, episode seed): the random entry's mean over its seeds."""
+    random_by_seed: dict[tuple[str, str, int], list[float]] = defaultdict(list)
+    for (env, split, entry), rows in groups.items():
+        if entry == "random":
+            for r in rows:
+                random_by_seed[(env, split, int(r["episode_seed"]))].append(r["objective"])
+    return {k: float(np.mean(v)) for k, v in random_by_seed.items()}
+
+
+def _raw_scores(rows, env: str, split: str, scale: Scale, floors) -> np.ndarray:
+    """The uncapped ``s_i`` of episode ``rows`` of one (env, split)."""
+    return np.array(
+        [
+            normalised_score(
+                float(r["objective"]),
+                float(r["reference"]),
+                floors.get((env, split, int(r["episode_seed"])), math.nan),
+                scale,
+            )
+            for r in rows
+        ]
+    )
+
+
+def scores_by_seed(
+    episodes: Iterable[Mapping[str, Any]],
+    subset: Iterable[Mapping[str, Any]] | None = None,
+    scales: Mapping[str, Scale] | None = None,
+) -> dict[tuple[str, str], dict[int, float]]:
+    """``{(env, entry): {train seed: score}}`` on the nominal split: the score of each training
+    seed alone (its episodes' counted ``s_i`` averaged), for the episode rows ``subset``
+    (default: all), normalised with the random entry's rows among ``episodes``."""
+    groups: dict[tuple[str, str, str], list[Mapping[str, Any]]] = defaultdict(list)
+    for e in episodes:
+        groups[(e["env_id"], e["split"], e["entry"])].append(e)
+    floors = _random_floors(groups)
+    chosen: dict[tuple[str, str, int], list[Mapping[str, Any]]] = defaultdict(list)
+    for e in episodes if subset is None else subset:
+        if e["split"] == "nominal":
+            chosen[(e["env_id"], e["entry"], int(e["train_seed"]))].append(e)
+    env_scale = dict(scales or {})
+    out: dict[tuple[str, str], dict[int, float]] = defaultdict(dict)
+    for (env, entry, seed), rows in chosen.items():
+        scale = env_scale.setdefault(env, suite_scale(env))
+        violating = np.array([r["max_violation"] > VIOLATION_TOL for r in rows])
+        raw = _raw_scores(rows, env, "nominal", scale, floors)
+        out[(env, entry)][seed] = float(np.mean(episode_scores(raw, violating)))
+    return dict(out)
 
 
 def _finite(x: float) -> float:

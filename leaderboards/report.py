@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from leaderboards import sections
 from leaderboards.metrics import (
     CAP,
     REFERENCE_TOL,
@@ -516,7 +517,7 @@ def _markdown() -> Any:
     add markup or scripts to the page."""
     from markdown_it import MarkdownIt
 
-    return MarkdownIt("commonmark", {"html": False})
+    return MarkdownIt("commonmark", {"html": False}).enable("table")
 
 
 def markdown_html(text: str) -> str:
@@ -561,6 +562,8 @@ def render(
         f"finished {dates[0] if dates else '–'} … {dates[-1] if dates else '–'}",
         f"- git revision of the runs: {', '.join(revs) or '–'}; report rendered at {rendered_at}",
         f"- machine: {', '.join(machines) or '–'}",
+        f"- compute: {sections.compute_hours(jobs):.2f} core-hours (the jobs' wall time, one "
+        "core each; reference solves not included)",
         f"- versions: {', '.join(f'{k} {v}' for k, v in versions.items())}",
         "",
         *score_definition({s.env_id: s.scale for s in all_scores}),
@@ -595,6 +598,26 @@ def render(
                 for f, caption in figs.get(env_id, [])
             )
         )
+    across, profile = sections.aggregate_section(store.episodes(), jobs)
+    if profile is not None and figures:
+        fig_dir = out_dir / "figures"
+        fig_dir.mkdir(parents=True, exist_ok=True)
+        profile.savefig(fig_dir / "performance-profiles.svg")
+        caption = (
+            "Performance profiles of the learned entries: the share of runs (training seeds x "
+            "envs, every env weighed the same) whose score exceeds each threshold, with 95 % "
+            "stratified-bootstrap bands."
+        )
+        across += ["", "![performance profiles](figures/performance-profiles.svg)", "", caption]
+    extra = [
+        *across,
+        *sections.best_learned_section(all_scores),
+        *sections.plateau_section(jobs),
+        *sections.action_rate_section(refs),
+    ]
+    md += extra
+    if extra:
+        body.append(markdown_html("\n".join(extra)))
     readme = out_dir / "README.md"
     readme.write_text("\n".join(md) + "\n")
     head_html = markdown_html("\n".join(header[2:]))

@@ -58,6 +58,7 @@ class JobSpec:
     reference_robust: dict[int, float]
     work_dir: str
     env_kwargs: dict[str, Any] | None = None  # the nominal split's env arguments
+    plateau: dict[str, Any] | None = None  # a learned job's score anchors (plateau criterion)
 
     @property
     def key(self) -> str:
@@ -96,6 +97,7 @@ def run_job(spec: JobSpec) -> dict[str, Any]:
             for split, per_seed in spec.reference_controls.items()
         },
         env_kwargs,
+        spec.plateau,
     )
     built = entry.build(ctx)
     rows: list[dict[str, Any]] = []
@@ -166,7 +168,9 @@ def plan(
         skipped = [] if entries is None else [n for n in entries if n not in own]
         if skipped:
             log(f"{env_id}: entries {skipped} do not apply (suite {suite.name!r}); skipped")
-        keys = [job_key(env_id, n, budget, s) for n in names for s in own[n].seeds]
+        keys = [
+            job_key(env_id, n, budget, s) for n in names for s in suite.seeds_of(own[n], budget)
+        ]
         if not names or all(k in done for k in keys):
             continue
         nominal, summary = suite.references(env_id, kwargs, seeds)
@@ -195,9 +199,16 @@ def plan(
             "nominal": {s: tuple(map(tuple, r.controls)) for s, r in nominal.items()},
             "robust": {s: tuple(map(tuple, r.controls)) for s, r in robust.items()},
         }
+        anchors = None
+        if any(own[n].kind == "learned" for n in names):
+            anchors = {
+                "j_star": float(np.mean(list(j_nominal.values()))),
+                "j_random": random_floor(env_id, kwargs, seeds),
+                "scale": suite.score_scale,
+            }
         for name in names:
             entry = own[name]
-            for s in entry.seeds:
+            for s in suite.seeds_of(entry, budget):
                 specs.append(
                     JobSpec(
                         name,
@@ -211,9 +222,27 @@ def plan(
                         j_robust,
                         str(work_dir),
                         kwargs,
+                        anchors if entry.kind == "learned" else None,
                     )
                 )
     return specs
+
+
+def random_floor(env_id: str, env_kwargs: dict[str, Any], seeds: Sequence[int]) -> float:
+    """The mean objective of the ``random`` entry (training seed 0) over the nominal evaluation
+    episodes ``seeds``: the score's 0, as the plateau criterion of the learned jobs needs it
+    before the random entry's own job has run (the same policy and episodes: the same
+    number)."""
+    import gymnasium as gym
+
+    from baselines.policies import RandomPolicy
+
+    env = gym.make(env_id, **env_kwargs)
+    try:
+        policy = RandomPolicy(env.action_space, seed=0)
+        return float(np.mean([run_episode(env, policy, int(s)).objective for s in seeds]))
+    finally:
+        env.close()
 
 
 def run_sweep(

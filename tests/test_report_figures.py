@@ -4,6 +4,7 @@ and TD3, three training seeds each, trained for a few hundred env steps)."""
 
 from __future__ import annotations
 
+import json
 import re
 from collections import defaultdict
 
@@ -178,3 +179,31 @@ def test_markdown_becomes_plain_html_and_raw_html_is_escaped():
         "J* = 1 and <code>&lt;b&gt;</code>, &lt;script&gt;x&lt;/script&gt;"
     )
     assert "<a" not in markdown_html("[x](javascript:alert(1))")
+
+
+def test_each_seeds_score_averages_to_the_entrys_score_and_the_report_aggregates_them(
+    store, tmp_path
+):
+    """The per-seed scores (the runs of the IQM) average to the table's score; the README's
+    cross-env table shows their IQM and mean; every learned run has its plateau verdict."""
+    from leaderboards.aggregate import aggregates, seed_scores
+
+    episodes, jobs = store.episodes(), store.jobs()
+    per_seed = seed_scores(episodes, jobs)
+    table = {s.entry: s for s in scores(episodes, jobs) if s.split == "nominal"}
+    for (env, entry), seeds in per_seed.items():
+        assert env == ID and table[entry].kind == "learned" and len(seeds) == 3
+        assert np.mean(list(seeds.values())) == pytest.approx(table[entry].score, rel=1e-12)
+    readme, _, _ = render(store, tmp_path, "test", "tiny", figures=True)
+    text = readme.read_text()
+    for a in aggregates(per_seed):
+        assert f"| `{a.entry}` | 1 | 3 | {a.iqm:.2f} [" in text
+    assert (tmp_path / "figures" / "performance-profiles.svg").is_file()
+    section = text.split("## Training to the plateau", 1)[1]
+    learned_jobs = [j for j in jobs if j["kind"] == "learned"]
+    assert len(learned_jobs) == 6
+    for j in learned_jobs:
+        verdict = json.loads(j["config"])["plateau"]["verdict"]
+        row = f"| `{ID}` | `{j['entry']}` | {j['train_seed']} | {j['train_env_steps']:,} |"
+        assert row in section and verdict in section.split(row, 1)[1].splitlines()[0]
+    assert "## Best learned entry per env" in text

@@ -58,6 +58,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
 import ocp_envs  # noqa: F401  (registers the envs)
 from baselines.rl.algorithms import ALGOS, BUDGETS
+from baselines.rl.plateau import Plateau, PlateauCallback
 from ocp_envs.provenance import git_revision, utc_now, versions, write_json_atomic
 
 ALGO_CLASSES: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
@@ -398,12 +399,15 @@ def learning_curve(
     env_steps: int,
     points: int = CURVE_POINTS,
     window: int = CURVE_WINDOW,
+    span: int | None = None,
 ) -> list[tuple[int, float, float]]:
     """``(env_steps, mean return, mean objective)`` over the last ``window`` episodes finished by
-    each of about ``points`` evenly spaced step counts (the last one is ``env_steps``)."""
+    each of about ``points`` evenly spaced step counts over ``span`` (default ``env_steps``; a
+    run stopped at its plateau passes its cap, so that runs of one budget share their step
+    counts), up to ``env_steps`` (the last one)."""
     if not episodes:
         return []
-    interval = max(1, math.ceil(env_steps / points))
+    interval = max(1, math.ceil((span or env_steps) / points))
     marks = [*range(interval, env_steps, interval), env_steps]
     curve, i = [], 0
     for mark in marks:
@@ -458,6 +462,7 @@ class TrainResult:
     git_revision: str
     vecnormalize_path: Path | None = None
     hyperparams: dict[str, Any] = field(default_factory=dict)
+    plateau: dict[str, Any] | None = None
 
     @property
     def out_dir(self) -> Path:
@@ -480,6 +485,7 @@ def train(
     tensorboard: bool = True,
     verbose: int = 0,
     hyperparams: Mapping[str, Any] | None = None,
+    plateau: Plateau | None = None,
 ) -> TrainResult:
     """Train ``algo`` on ``env_id`` with the hyperparameters of its YAML entry and save the run.
 
@@ -497,6 +503,10 @@ def train(
             the ``tensorboard`` package is missing).
         verbose: SB3's verbosity.
         hyperparams: overrides of entries of the YAML entry (recorded in ``config.json``).
+        plateau: train to the plateau (:class:`~baselines.rl.plateau.Plateau`): evaluate
+            periodically and stop when the evaluation curve is flat; the budget is then the
+            cap. The criterion, the verdict and the evaluation curve go into ``config.json``
+            (``"plateau"``) and :attr:`TrainResult.plateau`.
 
     Returns:
         The :class:`TrainResult`. Torch runs on the CPU with one thread during training (the
@@ -558,10 +568,24 @@ def train(
 
             model.set_logger(configure(str(out), ["stdout"] if verbose else []))
         callback = ObjectiveCallback()
+        callbacks: list[BaseCallback] = [callback]
+        watch = None
+        if plateau is not None:
+            first = (venv.venv if isinstance(venv, VecNormalize) else venv).envs[0].unwrapped
+            task = getattr(getattr(first, "problem", None), "task", None)
+            episode = task.n_steps // getattr(first, "action_hold", 1) if task else 1
+            watch = PlateauCallback(
+                plateau,
+                lambda: _make_one(env_id, kw),
+                steps,
+                episode,
+                venv if isinstance(venv, VecNormalize) else None,
+            )
+            callbacks.append(watch)
         t0 = time.perf_counter()
         model.learn(
             total_timesteps=steps,
-            callback=callback,
+            callback=callbacks,
             progress_bar=progress_bar,
             tb_log_name=f"{algo}_seed{seed}",
         )
@@ -578,7 +602,7 @@ def train(
             w = csv.writer(f)
             w.writerow(["env_steps", "return", "objective"])
             w.writerows(callback.episodes)
-        curve = learning_curve(callback.episodes, env_steps)
+        curve = learning_curve(callback.episodes, env_steps, span=steps)
         base_env = venv.unwrapped if isinstance(venv, VecNormalize) else venv
         inner = base_env.envs[0].unwrapped
         space = inner.action_space
@@ -617,6 +641,7 @@ def train(
             },
             "episodes": len(callback.episodes),
             "learning_curve": _jsonable(curve),
+            "plateau": _jsonable(watch.record()) if watch is not None else None,
             "torch_threads": 1,
             "device": "cpu",
             "versions": versions(),
@@ -641,4 +666,5 @@ def train(
         git_revision=revision,
         vecnormalize_path=vecnorm_path,
         hyperparams=hp,
+        plateau=config["plateau"],
     )

@@ -1,0 +1,259 @@
+"""The report's sections across envs: the learned entries aggregated (IQM, bootstrap CIs,
+performance profile), the best learned entry's gaps per env, training to the plateau, what a
+held action costs the optimum, and the sweep's compute.
+
+Each function takes the stored rows (and the scores of :mod:`leaderboards.metrics`) and returns
+markdown lines; the performance profile is a figure. :func:`leaderboards.report.render` puts
+them after the per-env tables.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping, Sequence
+from datetime import datetime
+from typing import Any
+
+import numpy as np
+
+from leaderboards.aggregate import aggregates, performance_profile, run_matrices, seed_scores
+from leaderboards.metrics import Score
+
+
+def _table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
+    return [
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
+        *("| " + " | ".join(r) + " |" for r in rows),
+    ]
+
+
+def _job_config(job: Mapping[str, Any]) -> dict[str, Any]:
+    try:
+        return json.loads(job.get("config") or "{}")
+    except ValueError:
+        return {}
+
+
+def compute_hours(jobs: Sequence[Mapping[str, Any]]) -> float:
+    """Core-hours of the sweep's jobs: each job runs on one core, from its start to its end."""
+    total = 0.0
+    for j in jobs:
+        try:
+            a = datetime.fromisoformat(j["started_at"])
+            b = datetime.fromisoformat(j["finished_at"])
+        except (KeyError, TypeError, ValueError):
+            continue
+        total += max(0.0, (b - a).total_seconds())
+    return total / 3600.0
+
+
+def aggregate_section(
+    episodes: Sequence[Mapping[str, Any]], jobs: Sequence[Mapping[str, Any]]
+) -> tuple[list[str], Any]:
+    """Markdown lines of the learned entries across envs, and the performance-profile figure
+    (None when no learned entry has scores)."""
+    per_seed = seed_scores(episodes, jobs)
+    aggs = aggregates(per_seed)
+    if not aggs:
+        return [], None
+    rows = [
+        [
+            f"`{a.entry}`",
+            str(len(a.envs)),
+            str(a.runs),
+            f"{a.iqm:.2f} [{a.iqm_ci[0]:.2f}, {a.iqm_ci[1]:.2f}]",
+            f"{a.mean:.2f} [{a.mean_ci[0]:.2f}, {a.mean_ci[1]:.2f}]",
+        ]
+        for a in aggs
+    ]
+    lines = [
+        "",
+        "## Learned entries across envs",
+        "",
+        "Each training seed's score on each env (nominal split) is one run; interquartile mean "
+        "(IQM, the 25 % trimmed mean of all runs on all envs) and mean, each with its 95 % "
+        "stratified-bootstrap interval (runs resampled within each env, 2000 resamples), as "
+        "Agarwal et al. (NeurIPS 2021) ask; every env weighs the same (the first `runs` "
+        "training seeds of each).",
+        "",
+        *_table(["entry", "envs", "runs per env", "IQM [95 % CI]", "mean [95 % CI]"], rows),
+    ]
+    return lines, profile_figure(per_seed)
+
+
+def profile_figure(per_seed: Mapping[tuple[str, str], Mapping[int, float]]) -> Any:
+    """The performance profiles (share of runs above each score) of the learned entries."""
+    from matplotlib.figure import Figure
+
+    mats = run_matrices(per_seed)
+    fig = Figure(figsize=(6, 3.4))
+    ax = fig.subplots()
+    taus = np.linspace(-100.0, 100.0, 201)
+    for entry, (envs, x) in sorted(mats.items()):
+        prof, lo, hi = performance_profile(x, taus)
+        (line,) = ax.plot(taus, prof, label=f"{entry} ({len(envs)} envs x {x.shape[0]} runs)")
+        ax.fill_between(taus, lo, hi, color=line.get_color(), alpha=0.2)
+    ax.set(
+        xlabel="normalised score tau [-] (100 = J*, 0 = random)",
+        ylabel="share of runs with score > tau",
+        ylim=(0, 1.02),
+        title="performance profiles (95 % stratified-bootstrap bands)",
+    )
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def _gap(a: float, b: float) -> str:
+    return f"{abs(a - b) / abs(b):.3g}" if b and math.isfinite(a) and math.isfinite(b) else "–"
+
+
+def best_learned_section(all_scores: Sequence[Score]) -> list[str]:
+    """Per env: the best learned entry, its gap to ``J*`` and to the best controller."""
+    rows = []
+    for env_id in sorted({s.env_id for s in all_scores}):
+        nominal = [s for s in all_scores if s.env_id == env_id and s.split == "nominal"]
+        learned = next((s for s in nominal if s.kind == "learned"), None)
+        if learned is None:
+            continue
+        ctrl = next((s for s in nominal if s.kind == "controller"), None)
+        rows.append(
+            [
+                f"`{env_id}`",
+                f"`{learned.entry}`",
+                f"{learned.score:.2f}",
+                "feasible" if learned.feasible else f"infeasible ({learned.share_violating:.0%})",
+                f"{learned.mean:.6g}",
+                f"{learned.reference:.6g}",
+                _gap(learned.mean, learned.reference),
+                f"`{ctrl.entry}` {ctrl.mean:.6g} (score {ctrl.score:.2f})" if ctrl else "–",
+                _gap(learned.mean, ctrl.mean) if ctrl else "–",
+            ]
+        )
+    if not rows:
+        return []
+    return [
+        "",
+        "## Best learned entry per env",
+        "",
+        "Nominal split; gaps are `|J - J_ref| / |J_ref|` of the means.",
+        "",
+        *_table(
+            [
+                "env",
+                "entry",
+                "score",
+                "status",
+                "mean J",
+                "J*",
+                "gap to J*",
+                "best controller",
+                "gap to it",
+            ],
+            rows,
+        ),
+    ]
+
+
+def plateau_section(jobs: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Every learned training run: its budget (cap), where it stopped, and the verdict."""
+    rows, criterion = [], None
+    for j in sorted(jobs, key=lambda j: (j["env_id"], j["entry"], j["train_seed"])):
+        if j["kind"] != "learned":
+            continue
+        pl = _job_config(j).get("plateau")
+        if not pl:
+            env, entry, seed = f"`{j['env_id']}`", f"`{j['entry']}`", str(j["train_seed"])
+            steps = f"{j['train_env_steps'] or 0:,}"
+            rows.append([env, entry, seed, steps, "–", "–", "not checked", "–"])
+            continue
+        criterion = criterion or pl.get("criterion")
+        curve = pl.get("curve") or []
+        last = f"{curve[-1][1]:.2f}" if curve else "–"
+        move = pl.get("movement_points")
+        rows.append(
+            [
+                f"`{j['env_id']}`",
+                f"`{j['entry']}`",
+                str(j["train_seed"]),
+                f"{j['train_env_steps'] or 0:,}",
+                f"{pl.get('cap', 0):,}",
+                last,
+                pl.get("verdict", "–"),
+                f"{move:.2f}" if move is not None else "–",
+            ]
+        )
+    if not rows:
+        return []
+    at = sum(r[6] == "plateau" for r in rows)
+    return [
+        "",
+        "## Training to the plateau",
+        "",
+        f"Criterion: {criterion or 'not recorded'}; an evaluation every `cap / evaluations` env "
+        "steps (at least one episode), deterministic policy, evaluation seeds 5000-5002 (not "
+        "the leaderboard's). "
+        "A run stops at its first flat evaluation; one that reaches its cap without one is "
+        f"*not at plateau*. {at} of {len(rows)} runs reached the plateau.",
+        "",
+        *_table(
+            [
+                "env",
+                "entry",
+                "seed",
+                "env steps",
+                "cap",
+                "last eval. score",
+                "verdict",
+                "movement [points]",
+            ],
+            rows,
+        ),
+    ]
+
+
+def action_rate_section(references: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """For each scored env that holds its actions (a registered ``variant_of`` another scored
+    env): its ``J*`` against the 1 kHz env's on the same evaluation episodes."""
+    from ocp_envs.registry import get_info
+
+    rows = []
+    for env_id, ref in sorted(references.items()):
+        try:
+            info = get_info(env_id)
+        except ValueError:
+            continue
+        base = info.variant_of
+        if base is None or base not in references:
+            continue
+        held, fine = ref.get("nominal") or {}, references[base].get("nominal") or {}
+        common = sorted(set(held) & set(fine))
+        if not common:
+            continue
+        jh = float(np.mean([held[s] for s in common]))
+        jf = float(np.mean([fine[s] for s in common]))
+        hold = dict(info.kwargs).get("action_hold", 1)
+        rows.append(
+            [
+                f"`{env_id}`",
+                f"`{base}`",
+                str(hold),
+                f"{jf:.6g}",
+                f"{jh:.6g}",
+                f"{jh / jf:.3g}" if jf else "–",
+            ]
+        )
+    if not rows:
+        return []
+    return [
+        "",
+        "## What a slower control rate costs the optimum",
+        "",
+        "Mean certified `J*` of the same evaluation episodes (nominal split) with every plant "
+        "step's action free and with each action held `action_hold` plant steps.",
+        "",
+        *_table(["env", "varies", "action_hold", "J* (1 step)", "J* (held)", "ratio"], rows),
+    ]
