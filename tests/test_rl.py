@@ -285,9 +285,12 @@ def test_config_records_the_run(ppo_run):
     assert cfg["hyperparams"] == load_hyperparams("ppo", ENV_ID)
     assert cfg["hyperparams_source"]["entry"] == ENV_ID
     assert cfg["hyperparams_source"]["file"] == "baselines/rl/hyperparams/ppo.yml"
-    assert cfg["hyperparams_source"]["version"].startswith("1 ")
-    assert cfg["algorithm_kwargs"]["gamma"] == 0.999
-    assert cfg["algorithm_kwargs"]["policy_kwargs"]["net_arch"] == {"pi": [64, 64], "vf": [64, 64]}
+    version_line = (REPO / "baselines/rl/hyperparams/ppo.yml").read_text().splitlines()[1]
+    assert version_line == f"# version: {cfg['hyperparams_source']['version']}"
+    hp = load_hyperparams("ppo", ENV_ID)  # the entry is tuned (baselines/rl/tuning.py): read it
+    assert cfg["algorithm_kwargs"]["gamma"] == hp["gamma"]
+    arch = train_module._literal(hp["policy_kwargs"], "policy_kwargs")["net_arch"]
+    assert cfg["algorithm_kwargs"]["policy_kwargs"]["net_arch"] == arch
     assert cfg["normalize"] == {"norm_obs": True, "norm_reward": False}
     assert cfg["action_space"]["low"] == [0.0] and cfg["action_space"]["high"] == [5.0]
     assert cfg["files"] == {

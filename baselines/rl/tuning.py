@@ -814,7 +814,11 @@ def tune(
     )
     shown = _display(summary_file)
     if written:
-        reason = f"{env_id} tuned with Optuna ({shown})"
+        try:  # the summary as seen from the hyperparameter file's folder, where it can be
+            near = str(summary_file.resolve().relative_to(hp_path.resolve().parent))
+        except ValueError:
+            near = shown
+        reason = f"{env_id} tuned with Optuna ({near})"
         comment = textwrap.wrap(
             f"Tuned with Optuna (TPE; baselines/rl/tuning.py) at {train_steps} env steps per "
             f"run, {len(train_seeds)} training seed(s), {len(trials)} trials: trial "

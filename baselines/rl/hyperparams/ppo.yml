@@ -1,5 +1,6 @@
 # PPO hyperparameters of ocp-envs (stable-baselines3), rl-zoo3 layout: top-level key = env id.
-# version: 1 (2026-12-13)
+# version: 2 (2026-12-15)
+# version 2: ocp_envs/BatchReactor-v0 tuned with Optuna (studies/ppo__BatchReactor-v0.yml)
 #
 # Budget: n_timesteps is the full leaderboard's training budget per seed, in env steps (control
 # steps, summed over the n_envs copies); the quick leaderboard's is in quick.yml (so that this
@@ -11,20 +12,23 @@
 # is weighted 0.981). Observations (x1, x2, t) lie in [0, 1]; VecNormalize standardises them
 # (observations only: the reward stays the objective's increment).
 ocp_envs/BatchReactor-v0:
+  # Tuned with Optuna (TPE; baselines/rl/tuning.py) at 20000 env steps per run, 2 training
+  # seed(s), 30 trials: trial 26, value 0.571797 against 0.567951 for the entry before (trial 0).
+  # Study: baselines/rl/hyperparams/studies/ppo__BatchReactor-v0.yml
   n_timesteps: !!float 2e5
   policy: 'MlpPolicy'
   n_envs: 4
   normalize: true
-  n_steps: 256
+  n_steps: 64
   batch_size: 64
-  n_epochs: 10
+  n_epochs: 20
   gamma: 0.999
   gae_lambda: 0.95
-  learning_rate: !!float 3e-4
-  ent_coef: 0.0
+  learning_rate: 0.00069
+  ent_coef: 0.0001
   clip_range: 0.2
   max_grad_norm: 0.5
-  policy_kwargs: "dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  policy_kwargs: "dict(log_std_init=-1.0, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
 
 # For envs without an entry of their own: SB3's defaults for continuous control, gamma near 1.
 default:
