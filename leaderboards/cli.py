@@ -125,6 +125,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         env_kwargs=parse_env_args(args.arg),
         budget=args.budget,
         progress_bar=not args.no_progress and sys.stdout.isatty(),
+        backend=args.backend,
     )
     last = res.learning_curve[-1] if res.learning_curve else None
     print(
@@ -451,7 +452,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=_cmd_solve)
-    p = sub.add_parser("train", help="train an RL agent (stable-baselines3) on an env")
+    p = sub.add_parser("train", help="train an RL agent (stable-baselines3 or sbx) on an env")
     p.add_argument("env_id")
     p.add_argument("--algo", required=True, help="ppo, sac or td3")
     p.add_argument("--seed", type=int, default=0)
@@ -460,6 +461,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--arg", action="append", metavar="NAME=VALUE", help="env argument")
     p.add_argument("--out", help="run directory (default runs/ENV/ALGO-SEED)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--backend",
+        choices=("sb3", "sbx"),
+        default="sb3",
+        help="stable-baselines3 (torch, default) or sbx (JAX: pip install 'ocp-envs[jax]'; "
+        "SAC 1.4x, TD3 1.6x SB3's steps/s here, PPO 0.6x: BENCHMARKS.md)",
+    )
     p.set_defaults(func=_cmd_train)
     p = sub.add_parser(
         "tune",

@@ -15,7 +15,13 @@ from gymnasium.wrappers.utils import rescale_box
 from stable_baselines3.common.vec_env import VecNormalize
 
 from baselines.actions import project
-from baselines.rl.training import ALGO_CLASSES, CONFIG_FORMAT, CONFIG_NAME, MODEL_NAME
+from baselines.rl.training import (
+    ALGO_CLASSES,
+    CONFIG_FORMAT,
+    CONFIG_NAME,
+    MODEL_NAME,
+    algorithm_class,
+)
 
 
 class RLPolicy:
@@ -74,7 +80,8 @@ class RLPolicy:
         self.seed: int = int(self.config["seed"])
         self.env_id: str = self.config["env_id"]
         self.name: str = f"{algo}(seed={self.seed})"
-        self.model = ALGO_CLASSES[algo].load(model_path, device=device)
+        self.backend: str = self.config.get("backend", "sb3")
+        self.model = algorithm_class(algo, self.backend).load(model_path, device=device)
 
         self._vecnorm: VecNormalize | None = None
         if files.get("vecnormalize"):

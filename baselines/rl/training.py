@@ -57,11 +57,35 @@ from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckA
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
 import ocp_envs  # noqa: F401  (registers the envs)
-from baselines.rl.algorithms import ALGOS, BUDGETS
+from baselines.rl.algorithms import ALGOS, BACKENDS, BUDGETS
 from baselines.rl.plateau import Plateau, PlateauCallback
 from ocp_envs.provenance import git_revision, utc_now, versions, write_json_atomic
 
 ALGO_CLASSES: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
+"""The stable-baselines3 classes (backend ``"sb3"``)."""
+
+
+def algorithm_class(algo: str, backend: str = "sb3") -> type[BaseAlgorithm]:
+    """The class of ``algo`` in ``backend`` (one of :data:`BACKENDS`): stable-baselines3's, or
+    sbx's JAX implementation of the same algorithm (``pip install 'ocp-envs[jax]'``). sbx runs
+    JAX on one CPU thread when it is first imported here (``XLA_FLAGS``), as SB3 runs torch."""
+    algo = _check_algo(algo)
+    if backend not in BACKENDS:
+        raise ValueError(f"backend = {backend!r}; allowed: {', '.join(BACKENDS)}")
+    if backend == "sb3":
+        return ALGO_CLASSES[algo]
+    import os
+    import sys
+
+    if "jax" not in sys.modules:
+        os.environ.setdefault(
+            "XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
+        )
+    try:
+        import sbx
+    except ImportError:
+        raise ValueError("backend 'sbx' needs sbx-rl: pip install 'ocp-envs[jax]'") from None
+    return {"ppo": sbx.PPO, "sac": sbx.SAC, "td3": sbx.TD3}[algo]
 
 
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
@@ -280,10 +304,10 @@ def _normalize_kwargs(value: Any) -> dict[str, Any] | None:
 
 
 def _algorithm_kwargs(
-    algo: str, hp: Mapping[str, Any], n_actions: int, source: str
+    algo: str, hp: Mapping[str, Any], n_actions: int, source: str, backend: str = "sb3"
 ) -> dict[str, Any]:
     """The constructor arguments of the algorithm from an entry (all but ``_ENTRY_KEYS``)."""
-    cls = ALGO_CLASSES[algo]
+    cls = algorithm_class(algo, backend)
     allowed = set(inspect.signature(cls.__init__).parameters) - _RESERVED_KWARGS
     kwargs: dict[str, Any] = {}
     for key, value in hp.items():
@@ -303,6 +327,11 @@ def _algorithm_kwargs(
         pk = _literal(pk, "policy_kwargs") if isinstance(pk, str) else dict(pk)
         if not isinstance(pk, dict):
             raise ValueError(f"{source}: policy_kwargs must be a dict, got {pk!r}")
+        if backend == "sbx" and any(inspect.isclass(v) for v in pk.values()):
+            raise ValueError(
+                f"{source}: policy_kwargs {pk!r} names torch classes, which sbx (JAX) cannot "
+                "use; give net_arch (and numbers) only, or train with backend='sb3'"
+            )
         kwargs["policy_kwargs"] = pk
     noise_type = hp.get("noise_type")
     if noise_type is not None:
@@ -486,6 +515,7 @@ def train(
     verbose: int = 0,
     hyperparams: Mapping[str, Any] | None = None,
     plateau: Plateau | None = None,
+    backend: str = "sb3",
 ) -> TrainResult:
     """Train ``algo`` on ``env_id`` with the hyperparameters of its YAML entry and save the run.
 
@@ -507,6 +537,9 @@ def train(
             periodically and stop when the evaluation curve is flat; the budget is then the
             cap. The criterion, the verdict and the evaluation curve go into ``config.json``
             (``"plateau"``) and :attr:`TrainResult.plateau`.
+        backend: ``"sb3"`` (stable-baselines3, torch) or ``"sbx"`` (JAX; the ``jax`` extra):
+            the same YAML entry, the same files; ``config.json`` records it and
+            :class:`~baselines.rl.RLPolicy` loads either.
 
     Returns:
         The :class:`TrainResult`. Torch runs on the CPU with one thread during training (the
@@ -518,6 +551,7 @@ def train(
     seed = int(seed)
     if budget not in BUDGETS:
         raise ValueError(f"budget = {budget!r}; allowed: {', '.join(BUDGETS)}")
+    cls = algorithm_class(algo, backend)  # before anything is written (an unknown backend)
     hp, source = _entry(algo, env_id)
     source_name = f"{source['file']} [{source['entry']}]"
     if hyperparams:
@@ -547,7 +581,7 @@ def train(
     try:
         venv = make_training_env(env_id, n_envs, kw, hp.get("normalize", False))
         n_actions = int(np.prod(venv.action_space.shape))
-        kwargs = _algorithm_kwargs(algo, hp, n_actions, source_name)
+        kwargs = _algorithm_kwargs(algo, hp, n_actions, source_name, backend)
         if "gamma" in kwargs and isinstance(venv, VecNormalize):
             venv.gamma = float(kwargs["gamma"])  # reward normalisation, if asked for
         tb_dir = None
@@ -559,7 +593,6 @@ def train(
                 )
             else:
                 tb_dir = str(out / "tb")
-        cls = ALGO_CLASSES[algo]
         model = cls(
             policy, venv, seed=seed, verbose=verbose, tensorboard_log=tb_dir, device="cpu", **kwargs
         )
@@ -610,6 +643,7 @@ def train(
         config = {
             "format": CONFIG_FORMAT,
             "algo": algo,
+            "backend": backend,
             "env_id": env_id,
             "env_kwargs": _jsonable(kw),
             "seed": seed,
