@@ -131,6 +131,11 @@ class HydraulicRigEnv(OCPEnv):
         """The episode's reference ``y_ref(k dt)`` [m], ``k = 0 .. n_steps + preview_steps``."""
         return self._ref[: self.problem.task.n_steps + self.preview_steps + 1].copy()
 
+    def preview_grid(self) -> np.ndarray:
+        """The episode's grid the observation's preview is cut from: ``obs[-(P + 1):]`` after
+        plant step ``k`` is ``preview_grid()[k : k + P + 1]`` (the vector env's)."""
+        return self._ref
+
     def _observe(self, obs: np.ndarray, k: int) -> np.ndarray:
         out = self._obs
         out[: self._nb] = obs

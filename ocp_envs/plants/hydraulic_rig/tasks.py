@@ -79,6 +79,12 @@ class ReferenceSignal:
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         return np.zeros(0), np.array([self.value(t)])
 
+    def on_grid(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(w, r)`` at the grid points ``k dt``, ``k = 0 .. n`` (rows): what the calls at
+        those times give, in one array (the vector env's)."""
+        g = self.r_grid
+        return np.zeros((n + 1, 0)), g[np.minimum(np.arange(n + 1), len(g) - 1)][:, None]
+
 
 def sine_reference(amplitude: float, frequency: float, n: int, dt: float = DT) -> np.ndarray:
     """``A sin(2 pi f k dt)`` for ``k = 0 .. n - 1`` [m]."""

@@ -209,6 +209,11 @@ class TruckRideComfortEnv(OCPEnv):
         zr_rear [m], zr_rear_dot [m/s]``), ``k = 0 .. n_steps + preview_steps + 1``."""
         return self.signal.w_grid.copy()
 
+    def preview_grid(self) -> np.ndarray:
+        """The episode's grid the observation's preview is cut from: ``obs[-(P + 1):]`` after
+        plant step ``k`` is ``preview_grid()[k : k + P + 1]`` (the vector env's)."""
+        return self._front
+
     def _with_preview(self, obs: np.ndarray, k: int) -> np.ndarray:
         return np.concatenate([obs, self._front[k : k + self.preview_steps + 1]])
 

@@ -179,6 +179,12 @@ class RoadSignal:
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         return self.value(t), np.zeros(0)
 
+    def on_grid(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(w, r)`` at the grid points ``k dt``, ``k = 0 .. n`` (rows): what the calls at
+        those times give, in one array (the vector env's)."""
+        g = self.w_grid
+        return g[np.minimum(np.arange(n + 1), len(g) - 1)].copy(), np.zeros((n + 1, 0))
+
 
 def road_signals(
     road: str, road_class: str, speed: float, n_grid: int, dt: float = DT

@@ -1,0 +1,355 @@
+"""A native vector env: N copies of an :class:`~ocp_envs.core.env.OCPEnv` advanced by one call.
+
+``gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point")`` returns an
+:class:`OCPVectorEnv`: the env's own one-step CasADi function (model, simulator, objective
+increment, constraints, observation) mapped over the ``N`` copies (``Function.map``), compiled
+to C like the single env's step (``jit``), and evaluated once per plant step for all of them.
+Nothing of the plant is written twice: the map is built from the single env's step expression.
+
+Randomness is the single env's: one single env does every ``reset`` (the parameter
+perturbation, the initial state, the signals such as a road or a record), with each copy's own
+generator swapped in, and each copy keeps its episode's measurement-noise stream, so that
+copy ``i`` of a vector env reset with seed ``s`` reproduces
+``gym.make(env_id).reset(seed=s + i)`` and its steps, bit for bit on the same backend
+(observations, rewards, terminations, ``info["objective"]``; the tests compare them).
+Gymnasium 1.x semantics: ``autoreset_mode`` ``"NextStep"`` (default: the step after an
+episode's end resets that copy, ignores its action and returns its reset observation with
+reward 0) or ``"SameStep"`` (reset at once; the last observation and info are in
+``info["final_obs"]`` / ``info["final_info"]``), ``single_observation_space`` /
+``single_action_space``, ``info`` as arrays with ``_key`` masks.
+
+What it does not cover: envs with a physics backend (the robot's MuJoCo; use
+``vectorization_mode="sync"``) and free-final-time tasks; the plant-specific ``info`` keys a
+single env adds at the end of an episode (the rig's RMS error, the truck's RMS) are not
+computed (they follow from ``info["objective"]``).
+"""
+
+from __future__ import annotations
+
+import inspect
+import os
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ocp_envs.core.compiled import compiled_external
+from ocp_envs.core.env import OCPEnv, SimulationError
+from ocp_envs.core.fastfun import FastFunction
+from ocp_envs.core.validation import check_int
+
+_MODES = {m.value: m for m in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)}
+
+
+class OCPVectorEnv(VectorEnv):
+    """``num_envs`` copies of ``gym.make(env_id, **kwargs)`` in one compiled call per plant
+    step (see the module docstring).
+
+    Args:
+        env_id: a registered env of the project on the CasADi map (no physics backend).
+        num_envs: copies, 1 ... 1,000,000.
+        autoreset_mode: ``"NextStep"`` (default) or ``"SameStep"``.
+        jit: the mapped step compiled to C (as the single env's ``jit``: None compiles when a
+            compiler is found, ``OCP_ENVS_JIT=0`` switches that off); the same for every env,
+            also for those whose own constructor takes a ``jit``.
+        kwargs: the env's arguments (as ``gym.make``).
+    """
+
+    def __init__(
+        self,
+        env_id: str,
+        num_envs: int,
+        autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
+        jit: bool | None = None,
+        **kwargs: Any,
+    ):
+        n = self.num_envs = check_int("num_envs", num_envs, 1, 1_000_000)
+        mode = autoreset_mode.value if isinstance(autoreset_mode, AutoresetMode) else autoreset_mode
+        if mode not in _MODES:
+            raise ValueError(f"autoreset_mode = {autoreset_mode!r}; allowed: {', '.join(_MODES)}")
+        self.autoreset_mode = _MODES[mode]
+        self.metadata = {"autoreset_mode": self.autoreset_mode}
+        spec = gym.spec(env_id)
+        creator = gym.envs.registration.load_env_creator(spec.entry_point)
+        if "jit" in inspect.signature(creator).parameters:
+            kwargs = {**kwargs, "jit": False}  # the single env only resets: its step is unused
+        e = self._env = gym.make(env_id, **kwargs).unwrapped
+        if not isinstance(e, OCPEnv) or e.physics is not None:
+            raise ValueError(
+                f"{env_id} runs on a physics backend ({type(e.physics).__name__}): no native "
+                "vector env; use gym.make_vec(..., vectorization_mode='sync')"
+            )
+        if e.problem.task.end_when_feasible:
+            raise ValueError(f"{env_id} has a free final time: no native vector env")
+        self._rngs: list[np.random.Generator | None] = [None] * n  # each copy's np_random
+        self._noise_rngs: list[np.random.Generator | None] = [None] * n
+        self.env_id = env_id
+        self.single_observation_space = e.observation_space
+        self.single_action_space = e.action_space
+        self.observation_space = batch_space(e.observation_space, n)
+        self.action_space = batch_space(e.action_space, n)
+        pr, task = e.problem, e.problem.task
+        self._n, self._hold, self._dt = task.n_steps, e.action_hold, task.dt
+        self._horizon, self._sign = task.horizon, task.sign
+        self._rho = e.constraint_penalty
+        self._noisy = e._noisy
+        self._lo, self._hi = e._u_lo, e._u_hi
+        self._P = getattr(e, "preview_steps", None) if hasattr(e, "preview_grid") else None
+        if jit not in (False, None, True):
+            raise ValueError(f"jit = {jit!r} must be False, None or True")
+        if jit is None and os.environ.get("OCP_ENVS_JIT") == "0":
+            jit = False
+        self.jit = jit
+        step = e._build_step_function()  # the single env's expression: one definition
+        mapped = step.map(n)
+        self._fn = FastFunction(
+            mapped if jit is False else (compiled_external(mapped, jit) or mapped)
+        )
+        ins = [a.reshape(n, -1) for a in self._fn.inputs]
+        (self._x, self._u, self._w0, self._w1, self._p, self._r0, self._r1, self._t, self._e) = ins
+        outs = [a.reshape(n, -1) for a in self._fn.outputs]
+        (self._xn, self._dj, self._gp, self._gt, self._obs, self._chk, self._viol, self._l1) = outs
+        m = pr.model
+        self._W = np.zeros((n, self._n + 1, m.nw))
+        self._R = np.zeros((n, self._n + 1, pr.nr))
+        self._k = np.zeros(n, dtype=np.int64)
+        self._J = np.zeros(n)
+        self._V = np.zeros(n)
+        self._grid: np.ndarray | None = None
+        self._ended = np.zeros(n, dtype=bool)
+        self._started = False
+        self._path_names = e._path_names
+        self._term_names = e._term_names
+        self._rows = np.arange(n)
+        # nothing drawn per episode: every reset starts the same (autoresets copy it)
+        self._deterministic = (
+            task.parameter_perturbation == 0
+            and not e._x0_spread
+            and task.scenario is None
+            and task.signals is None
+            and not self._noisy
+        )
+        self._template: tuple | None = None
+
+    # ---- episodes ----------------------------------------------------------------------------
+    def _take(self, i: int) -> None:
+        """Copy the state of the single env (just reset for copy ``i``) into the batch."""
+        e = self._env
+        self._x[i] = e._in_x
+        self._p[i] = e._in_p
+        self._w0[i] = e._in_w0
+        self._r0[i] = e._in_r0
+        self._k[i] = 0
+        self._J[i] = e._J
+        self._V[i] = 0.0
+        sig = e.signal
+        if sig is not None:
+            if hasattr(sig, "on_grid"):
+                w, r = sig.on_grid(self._n)
+            else:
+                h, n = self._horizon, self._n
+                vals = [sig(h * k / n if k < n else h) for k in range(n + 1)]
+                w = np.array([v[0] for v in vals]).reshape(n + 1, -1)
+                r = np.array([v[1] for v in vals]).reshape(n + 1, -1)
+            self._W[i], self._R[i] = w, r
+        if self._P is not None:
+            g = e.preview_grid()
+            if self._grid is None:
+                self._grid = np.zeros((self.num_envs, g.size))
+            self._grid[i] = g
+
+    def _reset_one(self, i: int, seed: int | None, options: dict | None) -> tuple[Any, dict]:
+        """Reset copy ``i``: the single env's reset with the copy's generator."""
+        e = self._env
+        if seed is None:
+            e._np_random = self._rngs[i]  # None: Gymnasium draws a fresh one
+        obs, info = e.reset(seed=seed, options=options)
+        self._rngs[i] = e._np_random
+        self._noise_rngs[i] = e._noise_rng
+        self._take(i)
+        if self._deterministic and options is None and self._template is None:
+            arrays = tuple(a[i].copy() for a in self._episode_arrays())
+            self._template = (obs.copy(), info, arrays)
+        return obs, info
+
+    def reset(
+        self, *, seed: int | Sequence[int | None] | None = None, options: dict | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset every copy: ``seed`` an int ``s`` (copy ``i`` gets ``s + i``), a list of one
+        seed (or None) per copy, or None; ``options`` as the single env's, for every copy."""
+        n = self.num_envs
+        if seed is None or isinstance(seed, int | np.integer):
+            seeds = [None if seed is None else int(seed) + i for i in range(n)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"seed has {len(seeds)} entries; expected one per copy ({n})")
+        if seed is not None:
+            self._np_random, self._np_random_seed = gym.utils.seeding.np_random(seeds[0])
+        obs = np.zeros(self.observation_space.shape)
+        infos: dict[str, Any] = {}
+        for i in range(n):
+            obs[i], info = self._reset_one(i, seeds[i], options)
+            infos = self._add_info(infos, info, i)
+        self._ended[:] = False
+        self._started = True
+        return obs, infos
+
+    # ---- stepping ------------------------------------------------------------------------------
+    def step(
+        self, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        if not self._started:
+            raise RuntimeError("step() called before reset(); call reset() first")
+        n = self.num_envs
+        a = np.asarray(actions, dtype=np.float64)
+        if a.shape != self.action_space.shape:
+            raise ValueError(
+                f"actions of shape {a.shape}; expected {self.action_space.shape} (num_envs x "
+                f"action shape)"
+            )
+        if not np.all(np.isfinite(a)):
+            bad = int(np.flatnonzero(~np.all(np.isfinite(a.reshape(n, -1)), axis=1))[0])
+            raise ValueError(
+                f"action {a[bad].tolist()} of copy {bad} is not finite; allowed range "
+                f"[{self._lo.tolist()}, {self._hi.tolist()}]"
+            )
+        a = a.reshape(n, -1)
+        clipped = np.clip(a, self._lo, self._hi)
+        action_violation = np.max(np.abs(a - clipped), axis=1)
+        resetting = self._ended.copy() if self.autoreset_mode is AutoresetMode.NEXT_STEP else None
+        self._u[:] = clipped
+        reward = np.zeros(n)
+        worst = np.zeros(n)
+        active = ~resetting if resetting is not None else np.ones(n, dtype=bool)
+        for _ in range(self._hold):
+            d, dv, viol, end = self._plant_step(active)
+            reward += self._sign * d - self._rho * dv
+            np.maximum(worst, viol, out=worst)
+        terminated = end & active
+        obs = self._observation()
+        info: dict[str, Any] = {
+            "objective": self._J.copy(),
+            "constraints": self._constraints(),
+            "violation": worst,
+            "l1_violation": self._V.copy(),
+            "time": self._t[:, 0].copy(),
+            "action_clipped": action_violation > 0.0,
+            "action_violation": action_violation,
+        }
+        info.update({f"_{k}": active.copy() for k in list(info)})
+        truncated = np.zeros(n, dtype=bool)
+        if resetting is not None and resetting.any():  # NextStep: a new episode starts now
+            reward[resetting] = 0.0
+            info = self._reset_many(np.flatnonzero(resetting), obs, info)
+        if self.autoreset_mode is AutoresetMode.SAME_STEP and terminated.any():
+            info["final_obs"] = np.array([obs[i] if terminated[i] else None for i in range(n)])
+            info["_final_obs"] = terminated.copy()
+            finals = [self._one_info(info, i) if terminated[i] else None for i in range(n)]
+            info["final_info"] = np.array(finals, dtype=object)
+            info["_final_info"] = terminated.copy()
+            info = self._reset_many(np.flatnonzero(terminated), obs, info)
+        self._ended = terminated.copy()
+        return obs, reward, terminated, truncated, info
+
+    def _plant_step(self, active: np.ndarray) -> tuple[np.ndarray, ...]:
+        """One plant step of every copy (all are computed; the caller keeps the active)."""
+        n, rows = self._n, self._rows
+        k1 = np.minimum(self._k + 1, n)
+        self._t[:, 0] = np.where(k1 < n, self._horizon * k1 / n, self._horizon)
+        self._w1[:] = self._W[rows, k1]
+        self._r1[:] = self._R[rows, k1]
+        if self._noisy:
+            e = self._env
+            for i in np.flatnonzero(active):
+                e._noise_rng = self._noise_rngs[i]
+                self._e[i] = e._draw_noise()
+        self._fn.evaluate()
+        bad = ~np.isfinite(self._chk[:, 0]) & active
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            self._ended[i] = True
+            raise SimulationError(
+                f"copy {i}: non-finite state {self._xn[i].tolist()} after step {k1[i]} from "
+                f"state {self._x[i].tolist()} with control {self._u[i].tolist()}"
+            )
+        self._x[:] = self._xn
+        self._w0[:] = self._w1
+        self._r0[:] = self._r1
+        self._k[:] = k1
+        d = self._dj[:, 0]
+        self._J += d
+        end = k1 >= n
+        viol = self._viol[:, 0].copy()
+        dv = self._dt * self._l1[:, 0]
+        dv = np.where(end, dv + self._l1[:, 1], dv)
+        viol = np.where(end, np.maximum(viol, self._viol[:, 1]), viol)
+        self._V += dv
+        return d.copy(), dv, viol, end
+
+    def _observation(self) -> np.ndarray:
+        base = self._obs
+        if self._P is None:
+            return base.copy()
+        idx = self._k[:, None] + np.arange(self._P + 1)
+        return np.concatenate([base, self._grid[self._rows[:, None], idx]], axis=1)
+
+    def _constraints(self) -> dict[str, np.ndarray]:
+        out = {name: self._gp[:, j].copy() for j, name in enumerate(self._path_names)}
+        out.update({name: self._gt[:, j].copy() for j, name in enumerate(self._term_names)})
+        return out
+
+    def _reset_many(self, idx: np.ndarray, obs: np.ndarray, info: dict[str, Any]) -> dict:
+        """Autoreset the copies ``idx`` (no seed: each copy's generator goes on), writing their
+        reset observations into ``obs`` and their reset infos into ``info``. A configuration
+        without any random draw resets every copy to the same start: copied, not recomputed
+        (the single env would draw the same)."""
+        if self._template is None or not self._deterministic:
+            for i in idx:
+                obs[i], r_info = self._reset_one(int(i), None, None)
+                info = self._add_info(info, r_info, int(i))
+            return info
+        t_obs, t_info, arrays = self._template
+        for a, v in zip(self._episode_arrays(), arrays, strict=True):
+            a[idx] = v
+        obs[idx] = t_obs
+        return _merge(info, t_info, idx, self.num_envs)
+
+    def _episode_arrays(self) -> tuple[np.ndarray, ...]:
+        return (self._x, self._p, self._w0, self._r0, self._k, self._J, self._V)
+
+    def _one_info(self, info: dict[str, Any], i: int) -> dict[str, Any]:
+        out = {}
+        for k, v in info.items():
+            if k.startswith("_") or k.startswith("final_"):
+                continue
+            out[k] = {c: float(a[i]) for c, a in v.items()} if isinstance(v, dict) else v[i]
+        return out
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self._env.close()
+
+
+def _merge(info: dict[str, Any], one: dict[str, Any], idx: np.ndarray, n: int) -> dict[str, Any]:
+    """``info`` (arrays with ``_key`` masks over ``n`` copies) with the single info ``one``
+    written at the copies ``idx`` (as ``VectorEnv._add_info`` for each, at once)."""
+    for key, value in one.items():
+        if isinstance(value, dict):
+            info[key] = _merge(dict(info.get(key, {})), value, idx, n)
+        else:
+            v = np.asarray(value)
+            arr = info.get(key)
+            if not isinstance(arr, np.ndarray) or arr.shape[1:] != v.shape:
+                arr = np.zeros((n, *v.shape), dtype=v.dtype)
+            else:
+                arr = arr.copy()
+            arr[idx] = v
+            info[key] = arr
+        mask = info.get(f"_{key}")
+        mask = np.zeros(n, dtype=bool) if mask is None else mask.copy()
+        mask[idx] = True
+        info[f"_{key}"] = mask
+    return info

@@ -1,0 +1,109 @@
+"""The native vector env (ocp_envs/core/vector.py): N copies in one mapped CasADi call reproduce
+N single envs step by step, resets included, with every source of randomness switched on."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from ocp_envs.core.vector import OCPVectorEnv
+from ocp_envs.registry import ENVS
+
+N = 8
+SEED = 40
+RANDOM = {"measurement_noise": 1.0, "parameter_perturbation": 0.1}
+CONFIGS = {
+    "ocp_envs/BatchReactor-v0": [
+        {},  # nothing random: autoresets copy the start
+        {"measurement_noise": 0.01, "parameter_perturbation": 0.2, "initial_state_std": 0.05},
+    ],
+    "ocp_envs/HydraulicRigSine-v0": [{"duration": 0.05, **RANDOM}],
+    "ocp_envs/HydraulicRigSine10ms-v0": [{"duration": 0.2, **RANDOM}],
+    "ocp_envs/HydraulicRigSeismic-v0": [{"duration": 2.0, **RANDOM}],  # a record per episode
+    "ocp_envs/TruckRideComfort-v0": [{"duration": 0.3, "substeps": 1, **RANDOM}],  # a road
+    "ocp_envs/TruckRideComfort10ms-v0": [{"duration": 0.3, "substeps": 1, **RANDOM}],
+}
+VECTOR = [e.id for e in ENVS if e.vector]
+CASES = [(env_id, kw) for env_id in VECTOR for kw in CONFIGS[env_id]]
+
+
+def test_every_env_on_the_casadi_map_is_covered_and_the_others_are_refused():
+    assert set(CONFIGS) == set(VECTOR)
+    for info in ENVS:
+        if not info.vector:
+            with pytest.raises(ValueError, match=r"physics backend .*vectorization_mode='sync'"):
+                OCPVectorEnv(info.id, 2)
+
+
+@pytest.mark.parametrize(("env_id", "kwargs"), CASES)
+def test_n_copies_reproduce_n_single_envs_step_by_step_across_resets(env_id, kwargs):
+    """Copy i of a vector env reset with seed s is the single env reset with s + i: the same
+    observations, rewards, terminations and objective at every step (to 1e-12), and after an
+    episode's end the next step resets it (Gymnasium's next-step autoreset: reward 0, the
+    action ignored) as ``reset()`` does the single env."""
+    vec = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point", **kwargs)
+    assert isinstance(vec, OCPVectorEnv)
+    singles = [gym.make(env_id, **kwargs) for _ in range(N)]
+    obs, info = vec.reset(seed=SEED)
+    for i, env in enumerate(singles):
+        o, inf = env.reset(seed=SEED + i)
+        np.testing.assert_allclose(obs[i], o, rtol=1e-12, atol=1e-12)
+        assert info["objective"][i] == pytest.approx(inf["objective"], rel=1e-12, abs=1e-12)
+    rng = np.random.default_rng(0)
+    space = vec.single_action_space
+    steps = singles[0].unwrapped.problem.task.n_steps // vec.unwrapped._hold
+    ended, resets = np.zeros(N, dtype=bool), 0
+    for _ in range(2 * steps + 2):  # two episodes and the start of a third
+        actions = rng.uniform(space.low, space.high, (N, *space.shape))
+        obs, rew, term, trunc, info = vec.step(actions)
+        assert obs in vec.observation_space
+        for i, env in enumerate(singles):
+            if ended[i]:
+                o, inf = env.reset()
+                r, te, tr = 0.0, False, False
+                resets += 1
+            else:
+                o, r, te, tr, inf = env.step(actions[i])
+            np.testing.assert_allclose(obs[i], o, rtol=1e-12, atol=1e-12)
+            assert rew[i] == pytest.approx(r, rel=1e-12, abs=1e-12)
+            assert (term[i], trunc[i]) == (te, tr)
+            assert info["objective"][i] == pytest.approx(inf["objective"], rel=1e-12, abs=1e-12)
+        ended = term | trunc
+    assert resets == 2 * N
+
+
+def test_same_step_autoreset_returns_the_reset_observation_and_keeps_the_final_one():
+    kwargs = {"duration": 0.05}
+    vec = OCPVectorEnv("ocp_envs/HydraulicRigSine-v0", 2, autoreset_mode="SameStep", **kwargs)
+    single = gym.make("ocp_envs/HydraulicRigSine-v0", **kwargs)
+    vec.reset(seed=1)
+    single.reset(seed=1)
+    a = np.full((2, 1), 2.0)
+    for _ in range(50):
+        obs, _, term, _, info = vec.step(a)
+        o, _, te, _, inf = single.step(a[0])
+    assert te and term.all()
+    np.testing.assert_array_equal(info["final_obs"][0], o)
+    assert info["final_info"][0]["objective"] == inf["objective"]
+    np.testing.assert_array_equal(obs[0], single.reset()[0])
+
+
+def test_bad_actions_and_arguments_name_the_value_and_the_allowed_range():
+    vec = OCPVectorEnv("ocp_envs/BatchReactor-v0", 3)
+    with pytest.raises(RuntimeError, match="before reset"):
+        vec.step(np.zeros((3, 1)))
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match=r"actions of shape \(2, 1\); expected \(3, 1\)"):
+        vec.step(np.zeros((2, 1)))
+    bad = np.zeros((3, 1))
+    bad[1] = np.nan
+    allowed = r"copy 1 is not finite; allowed range \[\[0.0\], \[5.0\]\]"
+    with pytest.raises(ValueError, match=allowed):
+        vec.step(bad)
+    with pytest.raises(ValueError, match="num_envs = 0 is outside"):
+        OCPVectorEnv("ocp_envs/BatchReactor-v0", 0)
+    with pytest.raises(ValueError, match="autoreset_mode = 'Later'; allowed: NextStep, SameStep"):
+        OCPVectorEnv("ocp_envs/BatchReactor-v0", 2, autoreset_mode="Later")
+    with pytest.raises(ValueError, match="seed has 2 entries; expected one per copy"):
+        vec.reset(seed=[1, 2])
