@@ -126,6 +126,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
         budget=args.budget,
         progress_bar=not args.no_progress and sys.stdout.isatty(),
         backend=args.backend,
+        hyperparams={"n_envs": args.n_envs} if args.n_envs else None,
+        native=bool(args.n_envs),
     )
     last = res.learning_curve[-1] if res.learning_curve else None
     print(
@@ -467,6 +469,12 @@ def build_parser() -> argparse.ArgumentParser:
         default="sb3",
         help="stable-baselines3 (torch, default) or sbx (JAX: pip install 'ocp-envs[jax]'; "
         "SAC 1.4x, TD3 1.6x SB3's steps/s here, PPO 0.6x: BENCHMARKS.md)",
+    )
+    p.add_argument(
+        "--n-envs",
+        type=int,
+        help="train on N copies in the native vector env (one compiled call per step; "
+        "overrides the YAML's n_envs; envs on the CasADi map only)",
     )
     p.set_defaults(func=_cmd_train)
     p = sub.add_parser(

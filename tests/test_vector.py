@@ -107,3 +107,38 @@ def test_bad_actions_and_arguments_name_the_value_and_the_allowed_range():
         OCPVectorEnv("ocp_envs/BatchReactor-v0", 2, autoreset_mode="Later")
     with pytest.raises(ValueError, match="seed has 2 entries; expected one per copy"):
         vec.reset(seed=[1, 2])
+
+
+def test_the_sb3_adapter_gives_the_dummy_vec_env_stacks_episodes():
+    """``NativeVecEnv`` (SB3's VecEnv over the native vector env) and the ``DummyVecEnv`` stack
+    of training (RescaleAction, Monitor) return the same observations, rewards, dones, final
+    observations, Monitor returns and objectives for the same actions in [-1, 1]."""
+    pytest.importorskip("stable_baselines3")
+    from baselines.rl.training import make_training_env
+
+    kw = {"measurement_noise": 0.01, "parameter_perturbation": 0.2}
+    ref = make_training_env("ocp_envs/BatchReactor-v0", 4, kw)
+    nat = make_training_env("ocp_envs/BatchReactor-v0", 4, kw, native=True)
+    for venv in (ref, nat):
+        venv.seed(7)
+    np.testing.assert_array_equal(ref.reset(), nat.reset())
+    rng = np.random.default_rng(1)
+    episodes = 0
+    for _ in range(45):
+        a = rng.uniform(-1, 1, (4, 1))
+        for venv in (ref, nat):
+            venv.step_async(a)
+        (o1, r1, d1, i1), (o2, r2, d2, i2) = ref.step_wait(), nat.step_wait()
+        np.testing.assert_allclose(o1, o2, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(r1, r2, rtol=1e-6)
+        np.testing.assert_array_equal(d1, d2)
+        for a_info, b_info, done in zip(i1, i2, d1, strict=True):
+            assert a_info["objective"] == pytest.approx(b_info["objective"], rel=1e-12)
+            if done:
+                episodes += 1
+                np.testing.assert_allclose(
+                    a_info["terminal_observation"], b_info["terminal_observation"], rtol=1e-12
+                )
+                assert a_info["episode"]["r"] == b_info["episode"]["r"]
+                assert a_info["episode"]["l"] == b_info["episode"]["l"] == 20
+    assert episodes == 8

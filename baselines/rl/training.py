@@ -380,21 +380,38 @@ def make_training_env(
     n_envs: int = 1,
     env_kwargs: Mapping[str, Any] | None = None,
     normalize: Any = False,
+    native: bool = False,
 ) -> VecEnv:
     """The training env stack: ``gym.make`` -> ``RescaleAction([-1, 1])`` -> ``Monitor`` ->
     ``DummyVecEnv`` of ``n_envs`` copies (-> ``VecNormalize`` when ``normalize`` says so: ``True``,
     or a dict / string of ``VecNormalize`` arguments; observations only by default).
+    ``native=True``: the ``n_envs`` copies in the native vector env instead
+    (:class:`baselines.rl.vecenv.NativeVecEnv`: the same episodes, one call per step).
 
     Seeding is left to the model (``ALGO(..., seed=seed)`` seeds the vec env).
     """
     if isinstance(n_envs, bool) or not isinstance(n_envs, int) or n_envs < 1:
         raise ValueError(f"n_envs = {n_envs!r} must be an integer >= 1")
     kw = dict(env_kwargs or {})
-    venv: VecEnv = DummyVecEnv([lambda: _make_one(env_id, kw) for _ in range(n_envs)])
+    venv: VecEnv
+    if native:
+        from baselines.rl.vecenv import NativeVecEnv
+
+        venv = NativeVecEnv(env_id, n_envs, kw)
+    else:
+        venv = DummyVecEnv([lambda: _make_one(env_id, kw) for _ in range(n_envs)])
     nk = _normalize_kwargs(normalize)
     if nk is not None:
         venv = VecNormalize(venv, **nk)
     return venv
+
+
+def _single(venv: VecEnv) -> gym.Env:
+    """One unwrapped single env of a training stack (for its spaces and task)."""
+    base = venv.venv if isinstance(venv, VecNormalize) else venv
+    if hasattr(base, "envs"):
+        return base.envs[0].unwrapped
+    return base.venv._env  # NativeVecEnv: the single env that does its resets
 
 
 # ---- recording ---------------------------------------------------------------------------------
@@ -516,6 +533,7 @@ def train(
     hyperparams: Mapping[str, Any] | None = None,
     plateau: Plateau | None = None,
     backend: str = "sb3",
+    native: bool = False,
 ) -> TrainResult:
     """Train ``algo`` on ``env_id`` with the hyperparameters of its YAML entry and save the run.
 
@@ -540,6 +558,8 @@ def train(
         backend: ``"sb3"`` (stable-baselines3, torch) or ``"sbx"`` (JAX; the ``jax`` extra):
             the same YAML entry, the same files; ``config.json`` records it and
             :class:`~baselines.rl.RLPolicy` loads either.
+        native: the entry's ``n_envs`` copies in the native vector env (one compiled call per
+            step for all; ``ocp-envs train --n-envs N``) instead of a ``DummyVecEnv``.
 
     Returns:
         The :class:`TrainResult`. Torch runs on the CPU with one thread during training (the
@@ -579,7 +599,7 @@ def train(
     torch.set_num_threads(1)
     venv = None
     try:
-        venv = make_training_env(env_id, n_envs, kw, hp.get("normalize", False))
+        venv = make_training_env(env_id, n_envs, kw, hp.get("normalize", False), native)
         n_actions = int(np.prod(venv.action_space.shape))
         kwargs = _algorithm_kwargs(algo, hp, n_actions, source_name, backend)
         if "gamma" in kwargs and isinstance(venv, VecNormalize):
@@ -604,7 +624,7 @@ def train(
         callbacks: list[BaseCallback] = [callback]
         watch = None
         if plateau is not None:
-            first = (venv.venv if isinstance(venv, VecNormalize) else venv).envs[0].unwrapped
+            first = _single(venv)
             task = getattr(getattr(first, "problem", None), "task", None)
             episode = task.n_steps // getattr(first, "action_hold", 1) if task else 1
             watch = PlateauCallback(
@@ -636,14 +656,14 @@ def train(
             w.writerow(["env_steps", "return", "objective"])
             w.writerows(callback.episodes)
         curve = learning_curve(callback.episodes, env_steps, span=steps)
-        base_env = venv.unwrapped if isinstance(venv, VecNormalize) else venv
-        inner = base_env.envs[0].unwrapped
+        inner = _single(venv)
         space = inner.action_space
         obs_space = inner.observation_space
         config = {
             "format": CONFIG_FORMAT,
             "algo": algo,
             "backend": backend,
+            "native_vector_env": bool(native),
             "env_id": env_id,
             "env_kwargs": _jsonable(kw),
             "seed": seed,
