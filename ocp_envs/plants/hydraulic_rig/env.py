@@ -223,10 +223,13 @@ class HydraulicRigSineEnv(HydraulicRigEnv):
     ``u = 200 (y_ref - y)`` V/m tracks the default sine with amplitude ratio 0.966 and max
     error 8.5 mm after the transient (max speed 0.31 m/s, max force 43 kN); an EKF on that loop
     identifies ``G(s) = k / (tau s + 1)`` with k = 1.00, tau = 28-29 ms. The controllers of
-    ``baselines/hydraulic_rig/`` and their scores are in BENCHMARKS.md.
+    ``baselines/hydraulic_rig/`` and their scores are in BENCHMARKS.md. Certified optimum of
+    the default 5 s: J* = 0.02179830 mm^2 s; with ``action_hold=10``
+    (``HydraulicRigSine10ms-v0``) J* = 0.05568300 mm^2 s (``ocp-envs solve``).
 
     ## Version History
-    - v0: initial release.
+    - v0: initial release; ``action_hold`` added (each action held for several 1 ms plant
+      steps; the default 1 is the released env).
     """
     )
 
@@ -309,7 +312,7 @@ class HydraulicRigSeismicEnv(HydraulicRigEnv):
     ``baselines/hydraulic_rig/`` are in ``leaderboards/plants-quick/README.md``.
 
     ## Version History
-    - v0: initial release.
+    - v0: initial release; ``action_hold`` added (the default 1 is the released env).
     """
     )
 

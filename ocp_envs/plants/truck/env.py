@@ -152,7 +152,8 @@ class TruckRideComfortEnv(OCPEnv):
     optimum is per episode (no published value).
 
     ## Version History
-    - v0: initial release.
+    - v0: initial release; ``action_hold`` added (each force held for several 1 ms plant
+      steps; the default 1 is the released env).
     """
 
     def __init__(
