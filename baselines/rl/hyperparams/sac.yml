@@ -1,5 +1,6 @@
 # SAC hyperparameters of ocp-envs (stable-baselines3), rl-zoo3 layout: top-level key = env id.
-# version: 1 (2026-12-13)
+# version: 2 (2026-12-15)
+# version 2: ocp_envs/BatchReactor-v0 tuned with Optuna (studies/sac__BatchReactor-v0.yml)
 #
 # Budget: n_timesteps is the full leaderboard's training budget per seed, in env steps (control
 # steps); the quick leaderboard's is in quick.yml (so that this file loads in rl-zoo3 as it is).
@@ -10,19 +11,22 @@
 # step), so the entropy coefficient starts at 0.01 (SB3's 'auto' starts at 1 and drowns them:
 # J = 0.50 instead of 0.57 after 5000 steps).
 ocp_envs/BatchReactor-v0:
+  # Tuned with Optuna (TPE; baselines/rl/tuning.py) at 5000 env steps per run, 2 training seed(s),
+  # 24 trials: trial 18, value 0.572453 against 0.562655 for the entry before (trial 0). Study:
+  # baselines/rl/hyperparams/studies/sac__BatchReactor-v0.yml
   n_timesteps: !!float 1e5
   policy: 'MlpPolicy'
   normalize: false
-  learning_rate: !!float 1e-3
+  learning_rate: 0.0013
   buffer_size: 100000
-  learning_starts: 500
-  batch_size: 256
-  tau: 0.01
-  gamma: 0.999
+  learning_starts: 100
+  batch_size: 64
+  tau: 0.02
+  gamma: 0.9999
   train_freq: 1
   gradient_steps: 1
   ent_coef: 'auto_0.01'
-  policy_kwargs: "dict(net_arch=[64, 64])"
+  policy_kwargs: "dict(net_arch=[256, 256])"
 
 # For envs without an entry of their own: rl-zoo3's usual SAC set-up, gamma near 1.
 default:
