@@ -208,8 +208,8 @@ def test_search_space_holds_every_current_entry():
     [
         ({"algo": "a2c"}, "unknown algorithm 'a2c'; allowed: ppo, sac, td3"),
         ({"env_id": "ocp_envs/Nope-v0"}, "env id 'ocp_envs/Nope-v0' is not a registered env"),
-        ({"n_trials": 0}, r"n_trials = 0 must be an integer in \[1, 1000\]"),
-        ({"n_trials": 2.5}, r"n_trials = 2.5 must be an integer in \[1, 1000\]"),
+        ({"n_trials": -1}, r"n_trials = -1 must be an integer in \[0, 1000\]"),
+        ({"n_trials": 2.5}, r"n_trials = 2.5 must be an integer in \[0, 1000\]"),
         ({"train_steps": 10}, r"train_steps = 10 must be an integer in \[100, 10000000\]"),
         ({"train_seeds": ()}, r"train_seeds = \(\) must be a non-empty sequence"),
         ({"train_seeds": (0, -1)}, "train_seeds element = -1 must be an integer >= 0"),
@@ -234,8 +234,8 @@ def test_cli_refuses_bad_values_by_name(capsys, tmp_path):
     base = ["tune", "--env", ENV_ID, "--storage", db]
     assert main([*base, "--algo", "dqn", "--trials", "2", "--steps", "512"]) == 2
     assert "unknown algorithm 'dqn'; allowed: ppo, sac, td3" in capsys.readouterr().err
-    assert main([*base, "--algo", "ppo", "--trials", "0", "--steps", "512"]) == 2
-    assert "--trials 0 must be in [1, 1000]" in capsys.readouterr().err
+    assert main([*base, "--algo", "ppo", "--trials", "-1", "--steps", "512"]) == 2
+    assert "--trials -1 must be in [0, 1000]" in capsys.readouterr().err
     assert main([*base, "--algo", "ppo", "--trials", "2", "--steps", "5"]) == 2
     assert "--steps 5 must be in [100, 10000000]" in capsys.readouterr().err
     assert main([*base, "--algo", "ppo", "--trials", "2", "--eval-episodes", "0"]) == 2
@@ -250,3 +250,42 @@ def test_cli_runs_a_study(capsys, tmp_path):
     assert "trial 0 [current entry]: complete" in out.err
     assert f"summary: {db.with_suffix('.yml')}" in out.out
     assert db.with_suffix(".yml").is_file()
+
+
+def test_zero_trials_summarise_the_storage(first, study_dir):
+    before = len(first.study.get_trials())
+    res = _tiny(study_dir, 0)
+    assert len(res.study.get_trials()) >= before
+    assert res.summary["trials"]["this_call"] == 0
+    assert res.summary["best"]["trial"] == res.study.best_trial.number
+
+
+def test_an_infeasible_best_is_never_written(hp_dir, monkeypatch):
+    """A trial that beats trial 0 only by the penalised value of infeasible episodes."""
+    real = tuning.evaluate_run
+
+    def fake(run_dir, env_id, seeds, env_kwargs):
+        score = real(run_dir, env_id, seeds, env_kwargs)
+        if fake.calls:  # every run after trial 0's: better, but infeasible
+            score = tuning.RunScore(score.value + 1.0, score.mean_objective, len(seeds), len(seeds))
+        fake.calls += 1
+        return score
+
+    fake.calls = 0
+    monkeypatch.setattr(tuning, "evaluate_run", fake)
+    path = hp_dir / "ppo.yml"
+    before = path.read_text()
+    res = tuning.tune(
+        ENV_ID,
+        "ppo",
+        n_trials=2,
+        train_steps=STEPS,
+        eval_seeds=(2000,),
+        storage=hp_dir / "inf.sqlite",
+        summary_path=hp_dir / "inf.yml",
+        hyperparams_path=path,
+        write=True,
+    )
+    assert res.summary["best"]["trial"] == 1 and res.summary["best"]["infeasible_episodes"] == 1
+    assert res.written is False and "never written" in res.summary["written_why"]
+    assert path.read_text() == before

@@ -41,12 +41,12 @@
 
 With ``write=True``, the best complete trial replaces the env's entry of
 ``hyperparams/<algo>.yml`` (inserted before ``default`` when the env has none) only if its value
-beats trial 0's; the file's comments and other entries are kept as they are, its version line is
-bumped, with the reason on the line after it. In every case a summary of the study (trials run,
-complete / failed / pruned, budget, seeds, best value and parameters, trial 0's value, the search
-space, versions, date, git revision, core-seconds, whether and why the entry was written) is
-written as YAML: ``hyperparams/studies/<algo>__<env name>.yml`` with ``write=True``, next to the
-storage otherwise.
+beats trial 0's and none of its episodes is infeasible; the file's comments and other entries
+are kept as they are, its version line is bumped, with the reason on the line after it. In every
+case a summary of the study (trials run, complete / failed / pruned, budget, seeds, best value
+and parameters, trial 0's value, the search space, versions, date, git revision, core-seconds,
+whether and why the entry was written) is written as YAML: ``hyperparams/studies/<algo>__<env
+name>.yml`` with ``write=True``, next to the storage otherwise.
 
 Evaluation seeds default to :data:`TUNE_EVAL_SEEDS`, disjoint from the leaderboard's (1000 ..
 1009), so that tuning never selects on the episodes the leaderboard scores.
@@ -93,8 +93,8 @@ TUNE_EVAL_SEEDS: tuple[int, ...] = tuple(range(2000, 2005))
 """Default evaluation episodes of a trial (disjoint from the leaderboard's 1000 .. 1009)."""
 FEASIBILITY_TOL = 1e-9
 """An episode with ``info["violation"]`` above this at some step is infeasible."""
-TRIALS_RANGE = (1, 1000)
-"""Allowed ``n_trials`` per call (inclusive)."""
+TRIALS_RANGE = (0, 1000)
+"""Allowed ``n_trials`` per call (inclusive; 0 summarises, and writes, what the storage holds)."""
 STEPS_RANGE = (100, 10_000_000)
 """Allowed ``train_steps`` per training run (inclusive)."""
 CURRENT_ROLE = "current entry"
@@ -660,7 +660,8 @@ def tune(
         env_id: a registered env id, e.g. ``"ocp_envs/BatchReactor-v0"``.
         algo: ``"ppo"``, ``"sac"`` or ``"td3"``.
         n_trials: trials to run in this call (the enqueued current entry counts as one), in
-            :data:`TRIALS_RANGE`.
+            :data:`TRIALS_RANGE`; 0 runs none and summarises (and writes) what the storage
+            holds, e.g. after a killed study.
         train_steps: env steps of every training run, in :data:`STEPS_RANGE`.
         train_seeds: training seeds of every trial (the value averages over them).
         eval_seeds: ``reset`` seeds of the evaluation episodes of every run.
@@ -742,7 +743,7 @@ def tune(
         sampler=optuna.samplers.TPESampler(seed=derived),
         pruner=pruner,
     )
-    if _needs_current(study):
+    if n_trials and _needs_current(study):
         point = current_params(algo, base)
         study.enqueue_trial(
             point or {},
@@ -768,14 +769,15 @@ def tune(
     torch.set_num_threads(1)  # as train(): one core, evaluation included
     started, revision = utc_now(), git_revision()
     try:
-        study.optimize(
-            objective,
-            n_trials=n_trials,
-            timeout=timeout,
-            catch=(Exception,),
-            callbacks=[report],
-            gc_after_trial=True,
-        )
+        if n_trials:
+            study.optimize(
+                objective,
+                n_trials=n_trials,
+                timeout=timeout,
+                catch=(Exception,),
+                callbacks=[report],
+                gc_after_trial=True,
+            )
     finally:
         torch.set_num_threads(threads)
 
@@ -791,6 +793,16 @@ def tune(
         written, why = False, "the current entry's trial did not complete: nothing to beat"
     elif best.number == cur_t.number or not best.value > cur_t.value:
         written, why = False, f"no trial beats the current entry (trial {cur_t.number})"
+    elif best.user_attrs.get("infeasible_episodes", 0) > 0:
+        written, why = (
+            False,
+            (
+                f"trial {best.number} beats the current entry (trial {cur_t.number}) but violates "
+                f"the constraints on {best.user_attrs['infeasible_episodes']} of "
+                f"{len(train_seeds) * len(eval_seeds)} episodes: an infeasible entry is never "
+                "written (its value ranks how far the runs miss the constraints, not J)"
+            ),
+        )
     elif not write:
         written, why = (
             False,
