@@ -147,7 +147,7 @@ def test_learning_curves_show_seed_means_and_lines_at_j_star_and_the_best_contro
                 curves[c["job_key"]][c["env_steps"]] = c["objective"]
         assert len(curves) == 3
         common = sorted(set.intersection(*(set(c) for c in curves.values())))
-        assert len(common) > 10
+        assert len(common) >= 5  # runs stopped at their plateau share the early marks only
         line = next(ln for ln in ax.lines if ln.get_label() == f"{entry}: mean of 3 seeds")
         x, y = np.asarray(line.get_xdata()), np.asarray(line.get_ydata())
         for step in common:
