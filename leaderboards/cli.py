@@ -219,7 +219,13 @@ def budget_note(budget: str, env_ids: Sequence[str]) -> str:
     where = f"`{key}` of baselines/rl/hyperparams/*.yml"
     if budget != "full":
         where = "baselines/rl/hyperparams/quick.yml"
-    return f"{budget} ({', '.join(parts)} per training seed, 3 seeds; {where})"
+    from leaderboards.entries import GENERIC
+    from leaderboards.suites import suite_for
+
+    counts = sorted({len(suite_for(e).seeds_of(GENERIC[ALGOS[0]], budget)) for e in env_ids})
+    seeds = "/".join(map(str, counts)) or "3"
+    cap = ", each a cap: training stops at its plateau" if parts else ""
+    return f"{budget} ({', '.join(parts)} per training seed{cap}, {seeds} seeds; {where})"
 
 
 def _cmd_leaderboard(args: argparse.Namespace) -> int:
