@@ -5,7 +5,11 @@ stepping with a fixed action after a warm-up (the compiled map is built and cach
 and the ratio native / sync is taken per round; reported as median (min-max) over rounds, in
 env steps per second (all copies), plant steps for held envs alike.
 
-    .venv/bin/python benchmarks/vector_env.py [--rounds 3] [--seconds 2]
+    .venv/bin/python benchmarks/vector_env.py [--rounds 3] [--seconds 2] [--ppo 16384]
+
+``--ppo STEPS``: also PPO's wall time (stable-baselines3, the batch reactor's YAML settings
+but for ``n_envs`` 16) for STEPS env steps on the native vector env's SB3 adapter against a
+``SubprocVecEnv`` of 16 processes, rounds interleaved, ratio per round.
 """
 
 from __future__ import annotations
@@ -39,10 +43,31 @@ def rate(vec: gym.vector.VectorEnv, seconds: float) -> float:
     return n * vec.num_envs / (time.perf_counter() - t0)
 
 
+def ppo_seconds(native: bool, steps: int, seed: int) -> float:
+    """Wall time of ``PPO.learn(steps)`` on 16 copies of the batch reactor."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    from baselines.rl.training import _make_one, make_training_env
+
+    env_id = "ocp_envs/BatchReactor-v0"
+    if native:
+        venv = make_training_env(env_id, 16, native=True)
+    else:
+        venv = SubprocVecEnv([lambda: _make_one(env_id, {}) for _ in range(16)])
+    model = PPO("MlpPolicy", venv, n_steps=256, batch_size=64, seed=seed, device="cpu")
+    t0 = time.perf_counter()
+    model.learn(steps)
+    wall = time.perf_counter() - t0
+    venv.close()
+    return wall
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--seconds", type=float, default=2.0)
+    ap.add_argument("--ppo", type=int, default=0, metavar="STEPS")
     args = ap.parse_args()
     for env_id, kwargs, n in CASES:
         native = gym.make_vec(env_id, n, vectorization_mode="vector_entry_point", **kwargs)
@@ -61,6 +86,21 @@ def main() -> None:
         )
         native.close()
         sync.close()
+    if args.ppo:
+        import torch
+
+        torch.set_num_threads(1)
+        tn, ts = [], []
+        for r in range(args.rounds):
+            for native in (True, False) if r % 2 == 0 else (False, True):
+                (tn if native else ts).append(ppo_seconds(native, args.ppo, r))
+        ratios = [s / n for n, s in zip(tn, ts, strict=True)]
+        print(
+            f"PPO {args.ppo} env steps on 16 batch reactors: native {statistics.median(tn):.1f} "
+            f"s, SubprocVecEnv {statistics.median(ts):.1f} s; Subproc / native median "
+            f"{statistics.median(ratios):.2f} (min {min(ratios):.2f}, max {max(ratios):.2f}; "
+            f"{args.rounds} rounds)"
+        )
 
 
 if __name__ == "__main__":
