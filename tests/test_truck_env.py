@@ -247,3 +247,17 @@ def test_the_compiled_step_gives_the_virtual_machines_trajectory_bit_for_bit():
         assert r1[4]["objective"] == pytest.approx(r2[4]["objective"], rel=1e-12)
         done = r1[2]
     assert r2[2]
+
+
+def test_a_random_road_too_short_for_its_fade_in_is_refused_with_the_shortest_duration():
+    """At 20 m/s with the 100-step preview the road must cover the 5 m fade-in: the error names
+    the duration and the shortest one allowed, which builds and resets (one step less does not)."""
+    import re
+
+    with pytest.raises(ValueError, match=r"duration = 0.05 s .* must be >= ([0-9.]+) s") as e:
+        gym.make("ocp_envs/TruckRideComfort-v0", duration=0.05, substeps=1, jit=False)
+    shortest = float(re.search(r">= ([0-9.]+) s", str(e.value)).group(1))
+    env = gym.make("ocp_envs/TruckRideComfort-v0", duration=shortest, substeps=1, jit=False)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="fades in over its first 5 m"):
+        gym.make("ocp_envs/TruckRideComfort-v0", duration=round(shortest - 0.001, 3), jit=False)

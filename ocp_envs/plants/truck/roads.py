@@ -94,6 +94,8 @@ BUMP_SPEEDS = (0.0, 40.0)
 """Speeds allowed on the bump road [m/s], ``(0, 40]``."""
 
 MAX_ROAD_LENGTH = 20_000.0
+FADE_LENGTH = 5.0
+"""[m] The random road's default fade-in from level ground (``iso8608_road``)."""
 """Longest random road [m] (20 km: 1e6 samples at 0.02 m)."""
 
 
@@ -352,7 +354,7 @@ def iso8608_road(
     *,
     ds: float = 0.02,
     band: tuple[float, float] = ISO8608_BAND,
-    fade_length: float = 5.0,
+    fade_length: float = FADE_LENGTH,
     waviness: float = WAVINESS,
 ) -> SampledRoad:
     """A seeded random road of ISO 8608 class ``road_class`` (module docstring: the method).

@@ -45,6 +45,7 @@ from ocp_envs.plants.truck.comfort import wk_casadi, wk_state_dim
 from ocp_envs.plants.truck.model import truck_model
 from ocp_envs.plants.truck.roads import (
     BUMP_SPEEDS,
+    FADE_LENGTH,
     ISO8608_SPEEDS,
     CosineBump,
     RoadProfile,
@@ -253,6 +254,16 @@ def ride_comfort_task(
     preview_steps = check_int("preview_steps", preview_steps, 0, PREVIEW_MAX)
     noise = check_number("measurement_noise", measurement_noise, 0.0, 100.0)
     pert = check_number("parameter_perturbation", parameter_perturbation, 0.0, 0.5)
+    if road == "iso8608":  # the road must be longer than its fade-in from level ground
+        driven = speed * DT * (n_steps + preview_steps + 1)
+        if driven + 1.0 < FADE_LENGTH:
+            shortest = ((FADE_LENGTH - 1.0) / (speed * DT) - preview_steps - 1) * DT
+            raise ValueError(
+                f"duration = {duration!r} s at {speed:g} m/s with a {preview_steps}-step "
+                f"preview covers {driven:.2f} m of road; a random road fades in over its first "
+                f"{FADE_LENGTH:g} m: duration must be >= {math.ceil(shortest / DT) * DT:.3f} s "
+                "(or road='bump')"
+            )
     weighted = "wk1" in model.state_names
 
     def lagrange(x: Symbols, u: Symbols, w: Symbols, p: Symbols, r: Symbols) -> ca.SX:
