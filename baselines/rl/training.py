@@ -411,7 +411,7 @@ def _single(venv: VecEnv) -> gym.Env:
     base = venv.venv if isinstance(venv, VecNormalize) else venv
     if hasattr(base, "envs"):
         return base.envs[0].unwrapped
-    return base.venv._env  # NativeVecEnv: the single env that does its resets
+    return base.venv.single_env  # NativeVecEnv: the single env that does its resets
 
 
 # ---- recording ---------------------------------------------------------------------------------

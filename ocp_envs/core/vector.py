@@ -329,6 +329,11 @@ class OCPVectorEnv(VectorEnv):
             out[k] = {c: float(a[i]) for c, a in v.items()} if isinstance(v, dict) else v[i]
         return out
 
+    @property
+    def single_env(self) -> OCPEnv:
+        """The single env that does every copy's reset (its spaces, problem and task)."""
+        return self._env
+
     def close_extras(self, **kwargs: Any) -> None:
         self._env.close()
 
