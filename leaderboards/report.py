@@ -506,8 +506,8 @@ def score_definition(env_scales: Mapping[str, Scale]) -> list[str]:
         "ranks after every feasible entry, whatever its score (feasible ones by descending "
         "score, infeasible ones by ascending share of violating episodes, then score). "
         "Gap: |J* − J| / |J*| of the means. Violations: largest g > 0 and the share of "
-        "episodes with one. Learned entries: mean over 3 training seeds, CI across seed "
-        "means.",
+        "episodes with one. Learned entries: mean over their training seeds (the number is "
+        "in the budget line), CI across seed means.",
     ]
     return lines
 

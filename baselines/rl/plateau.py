@@ -43,25 +43,28 @@ class Plateau:
         score: ``(objective, violated) -> points`` of one evaluation episode (the leaderboard's
             per-episode score: 100 at ``J*``, 0 at the random floor, at most 0 when a
             constraint is violated).
-        tolerance: points the last quarter's fitted line may move by (default 1: 1 % of the
-            distance between the random floor and the optimum, half the issue's example, so
-            that a slow last percent of progress is not cut off).
+        tolerance: points the last quarter's fitted line may move by (default 0.5: half a
+            percent of the distance between the random floor and the optimum, so that a slow
+            last percent of progress is not cut off; at 1 point every batch-reactor SAC and TD3
+            run stopped at its earliest allowed evaluation while still gaining about 0.3 points
+            per 10 000 steps).
         evaluations: evaluations over the cap (one every ``cap / evaluations`` env steps, at
             least one episode apart); with :data:`MIN_WINDOW` of them needed in the last
-            quarter, the earliest stop is after about ``12 / evaluations`` of the cap.
+            quarter, no stop comes before about ``12 / evaluations`` of the cap.
         episodes: evaluation episodes per evaluation (seeds ``seeds[:episodes]``).
         seeds: evaluation seeds, kept apart from the leaderboard's.
-        min_fraction: no stop before this fraction of the cap.
+        min_fraction: no stop before this fraction of the cap (default 0.25: the last
+            quarter then spans at least 1/16 of the cap, 6 evaluations or more).
         stop: stop training at the plateau (``False``: only record the verdict).
         description: what the score is (``J*``, the floor, the scale), for the run's record.
     """
 
     score: Callable[[float, bool], float]
-    tolerance: float = 1.0
+    tolerance: float = 0.5
     evaluations: int = 100
     episodes: int = 3
     seeds: tuple[int, ...] = (5000, 5001, 5002, 5003, 5004)
-    min_fraction: float = 0.1
+    min_fraction: float = 0.25
     stop: bool = True
     description: dict[str, Any] = field(default_factory=dict)
 
