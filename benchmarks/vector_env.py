@@ -27,7 +27,11 @@ CASES = (
     ("ocp_envs/BatchReactor-v0", {}, 4096),
     ("ocp_envs/HydraulicRigSine-v0", {"duration": 1.0}, 1024),
     ("ocp_envs/TruckRideComfort-v0", {"duration": 1.0, "substeps": 1}, 256),
+    ("ocp_envs/ManutecR3MinEnergy-v0", {}, 256),  # MuJoCo: one rollout call on the cores
+    ("ocp_envs/ManutecR3MinEnergy-v0", {"physics_threads": 1}, 256),  # ... on one thread
 )
+NATIVE_ONLY = ("physics_threads",)
+"""Arguments of the native vector env, not of the env (the sync one is built without them)."""
 
 
 def rate(vec: gym.vector.VectorEnv, seconds: float) -> float:
@@ -63,6 +67,10 @@ def ppo_seconds(native: bool, steps: int, seed: int) -> float:
     return wall
 
 
+def _args(kwargs: dict) -> str:
+    return ",".join(f"{k}={v}" for k, v in kwargs.items() if k in NATIVE_ONLY) or "-"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=3)
@@ -71,7 +79,8 @@ def main() -> None:
     args = ap.parse_args()
     for env_id, kwargs, n in CASES:
         native = gym.make_vec(env_id, n, vectorization_mode="vector_entry_point", **kwargs)
-        sync = gym.make_vec(env_id, n, vectorization_mode="sync", **kwargs)
+        env_kwargs = {k: v for k, v in kwargs.items() if k not in NATIVE_ONLY}
+        sync = gym.make_vec(env_id, n, vectorization_mode="sync", **env_kwargs)
         rn, rs, ratios = [], [], []
         for r in range(args.rounds):
             order = [(native, rn), (sync, rs)] if r % 2 == 0 else [(sync, rs), (native, rn)]
@@ -79,7 +88,7 @@ def main() -> None:
                 out.append(rate(vec, args.seconds))
             ratios.append(rn[-1] / rs[-1])
         print(
-            f"{env_id:32s} N={n:5d}: native {statistics.median(rn) / 1e6:6.2f} M steps/s, "
+            f"{env_id:32s} {_args(kwargs):18s} N={n:5d}: native {statistics.median(rn) / 1e6:6.2f} M steps/s, "
             f"sync {statistics.median(rs) / 1e6:6.3f} M steps/s; native / sync median "
             f"{statistics.median(ratios):6.1f} (min {min(ratios):.1f}, max {max(ratios):.1f}; "
             f"{args.rounds} rounds of {args.seconds:g} s; jit={native.unwrapped.jit})"

@@ -184,6 +184,92 @@ def run_episode(env: gym.Env, policy: Policy, seed: int, record: bool = False) -
     )
 
 
+def run_batch(
+    env_id: str,
+    policy: Policy,
+    seeds: Sequence[int],
+    env_kwargs: dict[str, Any] | None = None,
+    record: bool = False,
+) -> list[Episode]:
+    """The episodes of ``seeds`` run as one batch: a native vector env
+    (:class:`~ocp_envs.core.vector.OCPVectorEnv`) with one copy per seed, copy ``i`` reset with
+    ``seeds[i]``, and one ``policy.predict`` call on the batch of observations per step.
+
+    For a policy whose ``predict`` takes a batch (``policy.batched``: the trained RL policies);
+    each episode is what :func:`run_episode` gives on ``gym.make(env_id, **env_kwargs)`` with
+    that seed, to the policy's own batch-versus-single rounding (a float32 network: ~1e-7 in the
+    action). Step times: the batched ``predict`` call's wall time, for every copy (the latency
+    of a decision made in the batch). ``record`` keeps the first seed's trajectory."""
+    from ocp_envs.core.vector import OCPVectorEnv
+
+    if not getattr(policy, "batched", False):
+        raise ValueError(f"policy {policy.name!r} does not predict batches (policy.batched)")
+    n = len(seeds)
+    if n == 0:
+        raise ValueError("seeds is empty: at least one episode seed is needed")
+    vec = OCPVectorEnv(env_id, n, **(env_kwargs or {}))
+    try:
+        policy.reset(None)
+        obs, info = vec.reset(seed=[int(s) for s in seeds])
+        g = info["constraints"]  # arrays over the copies, with "_name" masks
+        g0 = np.array([v for k, v in g.items() if not k.startswith(("_", "terminal:"))])
+        worst = np.maximum(0.0, g0.max(axis=0)) if g0.size else np.zeros(n)
+        total = np.zeros(n)
+        times: list[list[float]] = [[] for _ in range(n)]
+        live = np.ones(n, dtype=bool)
+        objective = np.zeros(n)
+        integrated = np.zeros(n)
+        steps = np.zeros(n, dtype=np.int64)
+        m = vec.single_env.problem.model
+        xs, us, ts = ([vec.state[0].tolist()], [], [0.0]) if record else (None, None, None)
+        params = dict(zip(m.parameter_names, vec.parameters[0].tolist(), strict=True))
+        clock = time.perf_counter
+        while live.any():
+            t0 = clock()
+            action, _ = policy.predict(obs, deterministic=True)
+            dt = clock() - t0
+            obs, reward, terminated, truncated, info = vec.step(action)
+            rows = np.flatnonzero(live)
+            for i in rows:
+                times[i].append(dt)
+            total[rows] += reward[rows]
+            worst[rows] = np.maximum(worst[rows], info["violation"][rows])
+            steps[rows] += 1
+            if record and live[0]:
+                xs.append(vec.state[0].tolist())
+                us.append(np.asarray(action[0], dtype=float).ravel().tolist())
+                ts.append(float(info["time"][0]))
+            done = (terminated | truncated) & live
+            objective[done] = info["objective"][done]
+            integrated[done] = info["l1_violation"][done]
+            live &= ~done
+    finally:
+        vec.close()
+    traj = None
+    if record:
+        traj = {
+            "t": ts,
+            "x": xs,
+            "u": us,
+            "states": list(m.state_names),
+            "controls": list(m.control_names),
+        }
+    return [
+        Episode(
+            int(seeds[i]),
+            float(objective[i]),
+            float(total[i]),
+            float(worst[i]),
+            float(integrated[i]),
+            int(steps[i]),
+            tuple(times[i]),
+            traj if i == 0 else None,
+            params if (record and i == 0) else None,
+        )
+        for i in range(n)
+    ]
+
+
 def evaluate(
     env_id: str,
     make_policy: Callable[[gym.Env], Policy],

@@ -36,7 +36,7 @@ import numpy as np
 
 from baselines.rl.algorithms import BUDGETS
 from leaderboards.entries import EntryContext, all_entry_names, get_entry
-from leaderboards.evaluate import EVAL_SEEDS, run_episode
+from leaderboards.evaluate import EVAL_SEEDS, run_batch, run_episode
 from leaderboards.store import ResultsStore, machine
 from ocp_envs.provenance import git_revision, utc_now, versions
 
@@ -106,13 +106,20 @@ def run_job(spec: JobSpec) -> dict[str, Any]:
     if spec.robust_kwargs:
         splits.append(("robust", spec.robust_kwargs, spec.reference_robust))
     for split, kwargs, refs in splits:
-        env_s = gym.make(spec.env_id, **kwargs) if kwargs is not None else env
         policy = built.per_split.get(split, built.policy)
-        for i, seed in enumerate(spec.seeds):
-            record = split == "nominal" and i == 0
-            ep = run_episode(env_s, policy, seed, record=record)
-            if record:
-                trajectory = ep.trajectory
+        nominal = split == "nominal"
+        if getattr(policy, "batched", False):  # every seed in one vector env, one batch a step
+            split_kwargs = env_kwargs if kwargs is None else kwargs
+            episodes = run_batch(spec.env_id, policy, spec.seeds, split_kwargs, record=nominal)
+        else:
+            env_s = gym.make(spec.env_id, **kwargs) if kwargs is not None else env
+            episodes = [
+                run_episode(env_s, policy, seed, record=nominal and i == 0)
+                for i, seed in enumerate(spec.seeds)
+            ]
+        if nominal:
+            trajectory = episodes[0].trajectory
+        for seed, ep in zip(spec.seeds, episodes, strict=True):
             rows.append(
                 ep.row(
                     job_key=spec.key,

@@ -22,7 +22,7 @@ class EnvInfo:
     certified: float | None = None  # J* of the default configuration (`ocp-envs solve`)
     kwargs: tuple[tuple[str, object], ...] = ()  # arguments the id fixes (a variant of an env)
     variant_of: str | None = None  # the env this id is a variant of (same plant and task)
-    vector: bool = True  # a native vector env (ocp_envs.core.vector); False: a physics backend
+    vector: bool = True  # a native vector env (ocp_envs.core.vector); False: none offered
 
 
 ENVS: tuple[EnvInfo, ...] = (
@@ -64,7 +64,6 @@ ENVS: tuple[EnvInfo, ...] = (
         reference="J* = 19.50883363 V^2 s (5 ms steps, target ball 0.01 rad; literature 20.40610 "
         "at exact rest: docs/models/manutec_r3.md §Reference values)",
         certified=19.50883363,
-        vector=False,
     ),
     EnvInfo(
         id="ocp_envs/ManutecR3MinTime-v0",
@@ -73,14 +72,12 @@ ENVS: tuple[EnvInfo, ...] = (
         reference="J* = 0.49 s (98 steps of 5 ms to the target ball; continuous-time exact rest "
         "0.495191 s: docs/models/manutec_r3.md §Reference values)",
         certified=0.49,
-        vector=False,
     ),
     EnvInfo(
         id="ocp_envs/ManutecR3Reach-v0",
         entry_point="ocp_envs.plants.manutec_r3.env:ManutecR3ReachEnv",
         summary="Manutec r3 robot (MuJoCo): random start/target in 1.5 s with minimum energy",
         reference="per-episode optimum (ocp-envs solve --seed S; no published value)",
-        vector=False,
     ),
     EnvInfo(
         id="ocp_envs/ManutecR3Obstacle-v0",
@@ -88,7 +85,6 @@ ENVS: tuple[EnvInfo, ...] = (
         summary="Manutec r3 robot (MuJoCo): benchmark motion in 0.8 s around a box obstacle",
         reference="J* = 9.82989076 V^2 s (5 ms steps, target ball; no published value)",
         certified=9.82989076,
-        vector=False,
     ),
     EnvInfo(
         id="ocp_envs/TruckRideComfort-v0",
@@ -124,8 +120,8 @@ class VectorEntryPoint:
 
 
 def register_all() -> None:
-    """Register every env of the project with Gymnasium (idempotent); the envs on the CasADi
-    map get the native vector env as ``vector_entry_point`` (``gym.make_vec``)."""
+    """Register every env of the project with Gymnasium (idempotent), each with the native
+    vector env as ``vector_entry_point`` (``gym.make_vec``)."""
     for info in ENVS:
         if info.id not in gym.registry:
             gym.register(

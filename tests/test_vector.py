@@ -23,17 +23,18 @@ CONFIGS = {
     "ocp_envs/HydraulicRigSeismic-v0": [{"duration": 2.0, **RANDOM}],  # a record per episode
     "ocp_envs/TruckRideComfort-v0": [{"duration": 0.3, "substeps": 1, **RANDOM}],  # a road
     "ocp_envs/TruckRideComfort10ms-v0": [{"duration": 0.3, "substeps": 1, **RANDOM}],
+    # the robot on MuJoCo (one rollout call for the copies)
+    "ocp_envs/ManutecR3MinEnergy-v0": [{}, {"random_payload": True}],
+    "ocp_envs/ManutecR3MinTime-v0": [{"random_payload": True}],  # free final time
+    "ocp_envs/ManutecR3Obstacle-v0": [{}],
+    "ocp_envs/ManutecR3Reach-v0": [{"random_payload": True}],  # start and target per episode
 }
 VECTOR = [e.id for e in ENVS if e.vector]
 CASES = [(env_id, kw) for env_id in VECTOR for kw in CONFIGS[env_id]]
 
 
-def test_every_env_on_the_casadi_map_is_covered_and_the_others_are_refused():
-    assert set(CONFIGS) == set(VECTOR)
-    for info in ENVS:
-        if not info.vector:
-            with pytest.raises(ValueError, match=r"physics backend .*vectorization_mode='sync'"):
-                OCPVectorEnv(info.id, 2)
+def test_every_registered_env_has_a_native_vector_env_and_is_covered():
+    assert set(CONFIGS) == set(VECTOR) == {info.id for info in ENVS}
 
 
 @pytest.mark.parametrize(("env_id", "kwargs"), CASES)
@@ -41,7 +42,8 @@ def test_n_copies_reproduce_n_single_envs_step_by_step_across_resets(env_id, kwa
     """Copy i of a vector env reset with seed s is the single env reset with s + i: the same
     observations, rewards, terminations and objective at every step (to 1e-12), and after an
     episode's end the next step resets it (Gymnasium's next-step autoreset: reward 0, the
-    action ignored) as ``reset()`` does the single env."""
+    action ignored) as ``reset()`` does the single env. A free final time ends each copy at
+    its own step (or truncates it at the limit), as the single env."""
     vec = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point", **kwargs)
     assert isinstance(vec, OCPVectorEnv)
     singles = [gym.make(env_id, **kwargs) for _ in range(N)]
@@ -70,7 +72,8 @@ def test_n_copies_reproduce_n_single_envs_step_by_step_across_resets(env_id, kwa
             assert (term[i], trunc[i]) == (te, tr)
             assert info["objective"][i] == pytest.approx(inf["objective"], rel=1e-12, abs=1e-12)
         ended = term | trunc
-    assert resets == 2 * N
+    free_time = singles[0].unwrapped.problem.task.end_when_feasible
+    assert resets >= 2 * N if free_time else resets == 2 * N
 
 
 def test_same_step_autoreset_returns_the_reset_observation_and_keeps_the_final_one():
@@ -142,3 +145,54 @@ def test_the_sb3_adapter_gives_the_dummy_vec_env_stacks_episodes():
                 assert a_info["episode"]["r"] == b_info["episode"]["r"]
                 assert a_info["episode"]["l"] == b_info["episode"]["l"] == 20
     assert episodes == 8
+
+
+@pytest.mark.parametrize(
+    ("env_id", "kwargs"),
+    [
+        ("ocp_envs/BatchReactor-v0", {"parameter_perturbation": 0.2}),
+        ("ocp_envs/HydraulicRigSine10ms-v0", {"duration": 0.2}),  # a held action
+        ("ocp_envs/ManutecR3MinTime-v0", {"random_payload": True}),  # episodes of own lengths
+    ],
+)
+def test_the_leaderboard_runs_a_learned_entrys_seeds_as_one_batch_as_it_runs_them_singly(
+    env_id, kwargs, tmp_path
+):
+    """``run_batch`` (one vector env, one batched ``predict`` per step) scores every seed as
+    ``run_episode`` does on the single env: objective, return, violations, steps, and the first
+    seed's trajectory, to the network's batch-versus-single float32 rounding."""
+    from baselines.rl import RLPolicy, train
+    from leaderboards.evaluate import run_batch, run_episode
+
+    train(
+        env_id,
+        "ppo",
+        0,
+        timesteps=64,
+        out_dir=tmp_path,
+        env_kwargs=kwargs,
+        tensorboard=False,
+        hyperparams={"n_steps": 32, "batch_size": 32},
+    )
+    policy = RLPolicy(tmp_path)
+    seeds = (1000, 1001, 1002, 1003)
+    batch = run_batch(env_id, policy, seeds, kwargs, record=True)
+    env = gym.make(env_id, **kwargs)
+    for i, (seed, ep) in enumerate(zip(seeds, batch, strict=True)):
+        one = run_episode(env, policy, seed, record=i == 0)
+        assert ep.seed == seed and ep.steps == one.steps
+        assert ep.objective == pytest.approx(one.objective, rel=1e-5, abs=1e-9)
+        assert ep.episode_return == pytest.approx(one.episode_return, rel=1e-5, abs=1e-9)
+        assert ep.max_violation == pytest.approx(one.max_violation, rel=1e-5, abs=1e-9)
+        assert ep.integrated_violation == pytest.approx(
+            one.integrated_violation, rel=1e-5, abs=1e-9
+        )
+        assert len(ep.step_seconds) == ep.steps
+    first = run_episode(env, policy, seeds[0], record=True)
+    np.testing.assert_allclose(
+        batch[0].trajectory["x"], first.trajectory["x"], rtol=1e-4, atol=1e-7
+    )
+    assert batch[0].parameters == pytest.approx(first.parameters, rel=1e-15)
+    assert batch[1].trajectory is None
+    with pytest.raises(ValueError, match="does not predict batches"):
+        run_batch(env_id, type("P", (), {"name": "nmpc", "batched": False})(), seeds, kwargs)

@@ -44,6 +44,9 @@ class RLPolicy:
         model: the SB3 model.
     """
 
+    batched = True
+    """``predict`` takes a batch of observations (the leaderboard runs its seeds as one)."""
+
     def __init__(self, path: str | Path, device: str = "cpu"):
         path = Path(path)
         if path.is_dir():

@@ -185,3 +185,43 @@ class Physics(ABC):
 
     @abstractmethod
     def step(self, u: np.ndarray, out: np.ndarray) -> None: ...
+
+    def batch(self, n: int, threads: int | None = None) -> BatchPhysics:
+        """``n`` independent copies of this physics for a vector env (default: deep copies
+        stepped one after the other; a backend with a batched call overrides this, and
+        ``threads`` is then the threads it may use, None for the machine's cores)."""
+        return SerialBatch(self, n)
+
+
+class BatchPhysics(ABC):
+    """``n`` copies of a :class:`Physics` advanced together (the native vector env's physics).
+
+    ``reset(i, x, p)`` resets copy ``i``; ``step(u, out)`` holds the controls ``u`` (``n x nu``)
+    for one interval and writes the states reached into ``out`` (``n x nx``). Copy ``i`` must
+    reach exactly what the single physics reaches from the same reset and controls.
+    """
+
+    n: int
+
+    @abstractmethod
+    def reset(self, i: int, x: np.ndarray, p: np.ndarray) -> None: ...
+
+    @abstractmethod
+    def step(self, u: np.ndarray, out: np.ndarray) -> None: ...
+
+
+class SerialBatch(BatchPhysics):
+    """Deep copies of one :class:`Physics`, stepped one after the other."""
+
+    def __init__(self, physics: Physics, n: int):
+        import copy
+
+        self.n = n
+        self.copies = [copy.deepcopy(physics) for _ in range(n)]
+
+    def reset(self, i: int, x: np.ndarray, p: np.ndarray) -> None:
+        self.copies[i].reset(x, p)
+
+    def step(self, u: np.ndarray, out: np.ndarray) -> None:
+        for i, ph in enumerate(self.copies):
+            ph.step(u[i], out[i])

@@ -18,10 +18,16 @@ reward 0) or ``"SameStep"`` (reset at once; the last observation and info are in
 ``info["final_obs"]`` / ``info["final_info"]``), ``single_observation_space`` /
 ``single_action_space``, ``info`` as arrays with ``_key`` masks.
 
-What it does not cover: envs with a physics backend (the robot's MuJoCo; use
-``vectorization_mode="sync"``) and free-final-time tasks; the plant-specific ``info`` keys a
-single env adds at the end of an episode (the rig's RMS error, the truck's RMS) are not
-computed (they follow from ``info["objective"]``).
+An env on a physics backend (the robot's MuJoCo) steps its ``N`` plants through the backend's
+batch (:meth:`~ocp_envs.core.simulator.Physics.batch`: for MuJoCo one ``mujoco.rollout`` call
+on a thread pool, :class:`~ocp_envs.plants.manutec_r3.physics.MuJoCoBatch`); the mapped CasADi
+call then evaluates objective, constraints and observations of all of them from the states
+reached. A free-final-time task (the robot's minimum time) ends each copy at its own first
+feasible step, as the single env does.
+
+What it does not cover: the plant-specific ``info`` keys a single env adds (the rig's RMS
+error, the truck's RMS, the robot's distance and success) are not computed (they follow from
+``info["objective"]`` and ``info["constraints"]``); a free final time with ``action_hold > 1``.
 """
 
 from __future__ import annotations
@@ -49,12 +55,14 @@ class OCPVectorEnv(VectorEnv):
     step (see the module docstring).
 
     Args:
-        env_id: a registered env of the project on the CasADi map (no physics backend).
+        env_id: a registered env of the project (on the CasADi map or a physics backend).
         num_envs: copies, 1 ... 1,000,000.
         autoreset_mode: ``"NextStep"`` (default) or ``"SameStep"``.
         jit: the mapped step compiled to C (as the single env's ``jit``: None compiles when a
             compiler is found, ``OCP_ENVS_JIT=0`` switches that off); the same for every env,
             also for those whose own constructor takes a ``jit``.
+        physics_threads: on a physics backend, the threads its batch may use (1 ... 1024;
+            None: the machine's cores).
         kwargs: the env's arguments (as ``gym.make``).
     """
 
@@ -64,6 +72,7 @@ class OCPVectorEnv(VectorEnv):
         num_envs: int,
         autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
         jit: bool | None = None,
+        physics_threads: int | None = None,
         **kwargs: Any,
     ):
         n = self.num_envs = check_int("num_envs", num_envs, 1, 1_000_000)
@@ -77,13 +86,20 @@ class OCPVectorEnv(VectorEnv):
         if "jit" in inspect.signature(creator).parameters:
             kwargs = {**kwargs, "jit": False}  # the single env only resets: its step is unused
         e = self._env = gym.make(env_id, **kwargs).unwrapped
-        if not isinstance(e, OCPEnv) or e.physics is not None:
+        if not isinstance(e, OCPEnv):
             raise ValueError(
-                f"{env_id} runs on a physics backend ({type(e.physics).__name__}): no native "
-                "vector env; use gym.make_vec(..., vectorization_mode='sync')"
+                f"{env_id} is not an OCPEnv ({type(e).__name__}): no native vector env; use "
+                "gym.make_vec(..., vectorization_mode='sync')"
             )
-        if e.problem.task.end_when_feasible:
-            raise ValueError(f"{env_id} has a free final time: no native vector env")
+        self._free_time = e.problem.task.end_when_feasible
+        if self._free_time and e.action_hold > 1:
+            raise ValueError(
+                f"{env_id} has a free final time and action_hold = {e.action_hold}: a copy "
+                "ending inside a held action is not supported; use action_hold = 1"
+            )
+        if physics_threads is not None:
+            physics_threads = check_int("physics_threads", physics_threads, 1, 1024)
+        self._physics = None if e.physics is None else e.physics.batch(n, physics_threads)
         self._rngs: list[np.random.Generator | None] = [None] * n  # each copy's np_random
         self._noise_rngs: list[np.random.Generator | None] = [None] * n
         self.env_id = env_id
@@ -109,7 +125,11 @@ class OCPVectorEnv(VectorEnv):
             mapped if jit is False else (compiled_external(mapped, jit) or mapped)
         )
         ins = [a.reshape(n, -1) for a in self._fn.inputs]
-        (self._x, self._u, self._w0, self._w1, self._p, self._r0, self._r1, self._t, self._e) = ins
+        (self._x, self._u, self._w0, self._w1, self._p, self._r0, self._r1, self._t, self._e) = ins[
+            :9
+        ]
+        # with a physics backend the states it reaches are an input of the mapped call
+        self._x_reached = ins[9] if len(ins) > 9 else None
         outs = [a.reshape(n, -1) for a in self._fn.outputs]
         (self._xn, self._dj, self._gp, self._gt, self._obs, self._chk, self._viol, self._l1) = outs
         m = pr.model
@@ -145,6 +165,8 @@ class OCPVectorEnv(VectorEnv):
         self._k[i] = 0
         self._J[i] = e._J
         self._V[i] = 0.0
+        if self._physics is not None:
+            self._physics.reset(i, e._in_x, e._in_p)
         sig = e.signal
         if sig is not None:
             if hasattr(sig, "on_grid"):
@@ -226,10 +248,12 @@ class OCPVectorEnv(VectorEnv):
         worst = np.zeros(n)
         active = ~resetting if resetting is not None else np.ones(n, dtype=bool)
         for _ in range(self._hold):
-            d, dv, viol, end = self._plant_step(active)
+            d, dv, viol, term, trunc = self._plant_step(active)
             reward += self._sign * d - self._rho * dv
             np.maximum(worst, viol, out=worst)
-        terminated = end & active
+        terminated = term & active
+        truncated = trunc & active
+        done = terminated | truncated
         obs = self._observation()
         info: dict[str, Any] = {
             "objective": self._J.copy(),
@@ -241,18 +265,17 @@ class OCPVectorEnv(VectorEnv):
             "action_violation": action_violation,
         }
         info.update({f"_{k}": active.copy() for k in list(info)})
-        truncated = np.zeros(n, dtype=bool)
         if resetting is not None and resetting.any():  # NextStep: a new episode starts now
             reward[resetting] = 0.0
             info = self._reset_many(np.flatnonzero(resetting), obs, info)
-        if self.autoreset_mode is AutoresetMode.SAME_STEP and terminated.any():
-            info["final_obs"] = np.array([obs[i] if terminated[i] else None for i in range(n)])
-            info["_final_obs"] = terminated.copy()
-            finals = [self._one_info(info, i) if terminated[i] else None for i in range(n)]
+        if self.autoreset_mode is AutoresetMode.SAME_STEP and done.any():
+            info["final_obs"] = np.array([obs[i] if done[i] else None for i in range(n)])
+            info["_final_obs"] = done.copy()
+            finals = [self._one_info(info, i) if done[i] else None for i in range(n)]
             info["final_info"] = np.array(finals, dtype=object)
-            info["_final_info"] = terminated.copy()
-            info = self._reset_many(np.flatnonzero(terminated), obs, info)
-        self._ended = terminated.copy()
+            info["_final_info"] = done.copy()
+            info = self._reset_many(np.flatnonzero(done), obs, info)
+        self._ended = done
         return obs, reward, terminated, truncated, info
 
     def _plant_step(self, active: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -267,6 +290,8 @@ class OCPVectorEnv(VectorEnv):
             for i in np.flatnonzero(active):
                 e._noise_rng = self._noise_rngs[i]
                 self._e[i] = e._draw_noise()
+        if self._physics is not None:
+            self._physics.step(self._u, self._x_reached)
         self._fn.evaluate()
         bad = ~np.isfinite(self._chk[:, 0]) & active
         if bad.any():
@@ -282,13 +307,19 @@ class OCPVectorEnv(VectorEnv):
         self._k[:] = k1
         d = self._dj[:, 0]
         self._J += d
-        end = k1 >= n
+        if self._free_time:  # ends at the first step that meets the terminal constraints
+            term = self._viol[:, 1] <= 0.0
+            trunc = ~term & (k1 >= n)
+            end = term | trunc
+        else:
+            end = term = k1 >= n
+            trunc = np.zeros(self.num_envs, dtype=bool)
         viol = self._viol[:, 0].copy()
         dv = self._dt * self._l1[:, 0]
         dv = np.where(end, dv + self._l1[:, 1], dv)
         viol = np.where(end, np.maximum(viol, self._viol[:, 1]), viol)
         self._V += dv
-        return d.copy(), dv, viol, end
+        return d.copy(), dv, viol, term, trunc
 
     def _observation(self) -> np.ndarray:
         base = self._obs
@@ -315,6 +346,9 @@ class OCPVectorEnv(VectorEnv):
         t_obs, t_info, arrays = self._template
         for a, v in zip(self._episode_arrays(), arrays, strict=True):
             a[idx] = v
+        if self._physics is not None:
+            for i in idx:
+                self._physics.reset(int(i), self._x[i], self._p[i])
         obs[idx] = t_obs
         return _merge(info, t_info, idx, self.num_envs)
 
@@ -334,7 +368,26 @@ class OCPVectorEnv(VectorEnv):
         """The single env that does every copy's reset (its spaces, problem and task)."""
         return self._env
 
+    @property
+    def state(self) -> np.ndarray:
+        """The true plant states of the copies (``num_envs x nx``, a copy), in model order."""
+        return self._x.copy()
+
+    @property
+    def parameters(self) -> np.ndarray:
+        """The plant parameters of the copies' episodes (``num_envs x np``, a copy), in the
+        model's order (``single_env.problem.model.parameter_names``)."""
+        return self._p.copy()
+
+    @property
+    def physics(self):
+        """The batch physics of the copies (:class:`~ocp_envs.core.simulator.BatchPhysics`), or
+        None on the CasADi map."""
+        return self._physics
+
     def close_extras(self, **kwargs: Any) -> None:
+        if self._physics is not None and hasattr(self._physics, "close"):
+            self._physics.close()
         self._env.close()
 
 

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from ocp_envs.core.model import PlantModel
-from ocp_envs.core.simulator import Physics, RK4Simulator
+from ocp_envs.core.simulator import BatchPhysics, Physics, RK4Simulator
 from ocp_envs.plants.manutec_r3.mjcf import TIMESTEP, manutec_r3_mjcf
 from ocp_envs.plants.manutec_r3.parameters import ManutecR3Parameters
 
@@ -68,6 +68,11 @@ class MuJoCoPhysics(Physics):
         out[:3] = d.qpos
         out[3:] = d.qvel
 
+    def batch(self, n: int, threads: int | None = None) -> MuJoCoBatch:
+        """``n`` copies stepped by ``mujoco.rollout`` on ``threads`` threads (see
+        :class:`MuJoCoBatch`)."""
+        return MuJoCoBatch(self, n, threads)
+
     # ---- copying -----------------------------------------------------------------------------
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
@@ -83,3 +88,72 @@ class MuJoCoPhysics(Physics):
         mujoco.mj_copyData(data, self.model, self.data)
         self.data = data
         self._step = mujoco.mj_step
+
+
+class MuJoCoBatch(BatchPhysics):
+    """``n`` copies of :class:`MuJoCoPhysics` advanced by one ``mujoco.rollout`` call per control
+    interval, on a persistent pool of ``threads`` threads (default: the machine's cores).
+
+    Each copy has its own ``MjModel`` (the payload mass is a model field, drawn per episode) and
+    its full physics state (``mjSTATE_FULLPHYSICS``: time, ``qpos``, ``qvel``, ...) in one array;
+    a rollout of :data:`SUBSTEPS` steps from that state with the control held is what
+    ``mj_step(model, data, SUBSTEPS)`` does in the single env (contact is disabled and RK4 uses no
+    warm start, so nothing outside that state enters the step)."""
+
+    def __init__(self, physics: MuJoCoPhysics, n: int, threads: int | None = None):
+        import copy
+        import os
+
+        import mujoco
+        from mujoco import rollout
+
+        self.n = n
+        base = physics.model
+        self._models = [copy.copy(base) for _ in range(n)]
+        self._payload = physics._payload
+        self._threads = max(1, min(threads or os.cpu_count() or 1, n))
+        self._datas = [mujoco.MjData(base) for _ in range(self._threads)]
+        self._scratch = mujoco.MjData(base)
+        self._spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        ns = mujoco.mj_stateSize(base, self._spec)
+        self._state = np.zeros((n, ns))
+        self._traj = np.zeros((n, SUBSTEPS, ns))
+        self._sensors = np.zeros((n, SUBSTEPS, base.nsensordata))
+        self._control = np.zeros((n, SUBSTEPS, base.nu))
+        self._nq, self._nv = base.nq, base.nv
+        self._rollout = rollout.Rollout(nthread=self._threads)
+
+    @property
+    def threads(self) -> int:
+        return self._threads
+
+    def reset(self, i: int, x: np.ndarray, p: np.ndarray) -> None:
+        import mujoco
+
+        m, d = self._models[i], self._scratch
+        m.body_mass[self._payload] = p[0]
+        mujoco.mj_resetData(m, d)
+        d.qpos[:] = x[:3]
+        d.qvel[:] = x[3:6]
+        mujoco.mj_forward(m, d)
+        mujoco.mj_getState(m, d, self._state[i], self._spec)
+
+    def step(self, u: np.ndarray, out: np.ndarray) -> None:
+        self._control[:] = u[:, None, :]
+        self._rollout.rollout(
+            self._models,
+            self._datas,
+            self._state,
+            self._control,
+            nstep=SUBSTEPS,
+            state=self._traj,
+            sensordata=self._sensors,
+            skip_checks=True,
+        )
+        self._state[:] = self._traj[:, -1]
+        nq, nv = self._nq, self._nv
+        out[:, :nq] = self._state[:, 1 : 1 + nq]
+        out[:, nq:] = self._state[:, 1 + nq : 1 + nq + nv]
+
+    def close(self) -> None:
+        self._rollout.close()
