@@ -88,7 +88,8 @@ def main() -> None:
                 out.append(rate(vec, args.seconds))
             ratios.append(rn[-1] / rs[-1])
         print(
-            f"{env_id:32s} {_args(kwargs):18s} N={n:5d}: native {statistics.median(rn) / 1e6:6.2f} M steps/s, "
+            f"{env_id:32s} {_args(kwargs):18s} N={n:5d}: "
+            f"native {statistics.median(rn) / 1e6:6.2f} M steps/s, "
             f"sync {statistics.median(rs) / 1e6:6.3f} M steps/s; native / sync median "
             f"{statistics.median(ratios):6.1f} (min {min(ratios):.1f}, max {max(ratios):.1f}; "
             f"{args.rounds} rounds of {args.seconds:g} s; jit={native.unwrapped.jit})"
