@@ -1,25 +1,30 @@
 """Native vector env (ocp_envs/core/vector.py) against Gymnasium's SyncVectorEnv of the same N.
 
-Interleaved rounds (native, sync, then sync, native, ...): each round times ``--seconds`` of
-stepping with a fixed action after a warm-up (the compiled map is built and cached before),
-and the ratio native / sync is taken per round; reported as median (min-max) over rounds, in
-env steps per second (all copies), plant steps for held envs alike.
+Interleaved rounds (``benchmarks/harness.py``): each round times ``--seconds`` of stepping with
+a fixed action after three untimed steps (the compiled map is built before the first round),
+and the ratio native / sync is taken per round; in env steps per second (all copies). The
+robot (MuJoCo) runs twice: its copies advanced by one ``mujoco.rollout`` call on every core,
+and on one thread (``physics_threads=1``), against the same ``SyncVectorEnv``.
 
-    .venv/bin/python benchmarks/vector_env.py [--rounds 3] [--seconds 2] [--ppo 16384]
+Targets: the batch reactor at least 10 M env steps/s at N = 4096 and 50x ``SyncVectorEnv``;
+the rig at least 1 M env steps/s; the robot at least 3x ``SyncVectorEnv`` on the machine's
+cores.
 
-``--ppo STEPS``: also PPO's wall time (stable-baselines3, the batch reactor's YAML settings
-but for ``n_envs`` 16) for STEPS env steps on the native vector env's SB3 adapter against a
-``SubprocVecEnv`` of 16 processes, rounds interleaved, ratio per round.
+    .venv/bin/python benchmarks/vector_env.py [--rounds 5] [--seconds 1] [--ppo 16384]
+
+``--ppo STEPS`` (0 skips it): also PPO's wall time (stable-baselines3, ``n_steps`` 256,
+batch 64) for STEPS env steps on 16 batch reactors through the native vector env's SB3 adapter
+against a ``SubprocVecEnv`` of 16 processes, rounds interleaved, ratio per round.
 """
 
 from __future__ import annotations
 
 import argparse
-import statistics
 import time
 
 import gymnasium as gym
 import numpy as np
+from harness import Report, Series, interleave, ratio, use_local_cache
 
 import ocp_envs  # noqa: F401
 
@@ -30,6 +35,11 @@ CASES = (
     ("ocp_envs/ManutecR3MinEnergy-v0", {}, 256),  # MuJoCo: one rollout call on the cores
     ("ocp_envs/ManutecR3MinEnergy-v0", {"physics_threads": 1}, 256),  # ... on one thread
 )
+THRESHOLDS = {  # issue 14: (env steps/s of the native env, native / sync), 0 for none
+    "ocp_envs/BatchReactor-v0": (10e6, 50.0),
+    "ocp_envs/HydraulicRigSine-v0": (1e6, 0.0),
+    "ocp_envs/ManutecR3MinEnergy-v0": (0.0, 3.0),
+}
 NATIVE_ONLY = ("physics_threads",)
 """Arguments of the native vector env, not of the env (the sync one is built without them)."""
 
@@ -73,44 +83,59 @@ def _args(kwargs: dict) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--seconds", type=float, default=2.0)
-    ap.add_argument("--ppo", type=int, default=0, metavar="STEPS")
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--seconds", type=float, default=1.0)
+    ap.add_argument("--ppo", type=int, default=16384, metavar="STEPS", help="0: skip PPO")
     args = ap.parse_args()
+    use_local_cache("vector_env")
+    rep = Report("vector_env")
     for env_id, kwargs, n in CASES:
         native = gym.make_vec(env_id, n, vectorization_mode="vector_entry_point", **kwargs)
         env_kwargs = {k: v for k, v in kwargs.items() if k not in NATIVE_ONLY}
         sync = gym.make_vec(env_id, n, vectorization_mode="sync", **env_kwargs)
-        rn, rs, ratios = [], [], []
-        for r in range(args.rounds):
-            order = [(native, rn), (sync, rs)] if r % 2 == 0 else [(sync, rs), (native, rn)]
-            for vec, out in order:
-                out.append(rate(vec, args.seconds))
-            ratios.append(rn[-1] / rs[-1])
-        print(
-            f"{env_id:32s} {_args(kwargs):18s} N={n:5d}: "
-            f"native {statistics.median(rn) / 1e6:6.2f} M steps/s, "
-            f"sync {statistics.median(rs) / 1e6:6.3f} M steps/s; native / sync median "
-            f"{statistics.median(ratios):6.1f} (min {min(ratios):.1f}, max {max(ratios):.1f}; "
-            f"{args.rounds} rounds of {args.seconds:g} s; jit={native.unwrapped.jit})"
+        label = f"{env_id.split('/')[1]} N={n}" + (
+            f" {_args(kwargs)}" if _args(kwargs) != "-" else ""
         )
+        got = interleave(
+            {
+                "native": lambda v=native: rate(v, args.seconds),
+                "sync": lambda v=sync: rate(v, args.seconds),
+            },
+            args.rounds,
+            warmup=0,
+            unit="steps/s",
+        )
+        rn = rep.add(Series(f"{label}: native", got["native"].values, "steps/s"))
+        rs = rep.add(Series(f"{label}: sync", got["sync"].values, "steps/s"))
+        r = rep.add(ratio(rn, rs, f"{label}: native / sync"))
+        if env_id in THRESHOLDS:
+            speed, times = THRESHOLDS[env_id]
+            if speed and _args(kwargs) == "-":
+                rep.target(f"{label} at least {speed / 1e6:g} M env steps/s", rn, speed)
+            if times and _args(kwargs) == "-":
+                rep.target(f"{label} at least {times:g}x SyncVectorEnv", r, times)
         native.close()
         sync.close()
     if args.ppo:
         import torch
 
         torch.set_num_threads(1)
-        tn, ts = [], []
-        for r in range(args.rounds):
-            for native in (True, False) if r % 2 == 0 else (False, True):
-                (tn if native else ts).append(ppo_seconds(native, args.ppo, r))
-        ratios = [s / n for n, s in zip(tn, ts, strict=True)]
-        print(
-            f"PPO {args.ppo} env steps on 16 batch reactors: native {statistics.median(tn):.1f} "
-            f"s, SubprocVecEnv {statistics.median(ts):.1f} s; Subproc / native median "
-            f"{statistics.median(ratios):.2f} (min {min(ratios):.2f}, max {max(ratios):.2f}; "
-            f"{args.rounds} rounds)"
+        got = interleave(
+            {
+                "native": lambda: ppo_seconds(True, args.ppo, 0),
+                "subproc": lambda: ppo_seconds(False, args.ppo, 0),
+            },
+            max(1, args.rounds // 2),
+            warmup=0,
         )
+        tn = rep.add(
+            Series(f"PPO {args.ppo} steps, 16 batch reactors: native", got["native"].values)
+        )
+        ts = rep.add(
+            Series(f"PPO {args.ppo} steps, 16 batch reactors: SubprocVecEnv", got["subproc"].values)
+        )
+        rep.add(ratio(ts, tn, "PPO wall time: SubprocVecEnv / native"))
+    rep.emit()
 
 
 if __name__ == "__main__":
