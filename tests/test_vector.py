@@ -196,3 +196,27 @@ def test_the_leaderboard_runs_a_learned_entrys_seeds_as_one_batch_as_it_runs_the
     assert batch[1].trajectory is None
     with pytest.raises(ValueError, match="does not predict batches"):
         run_batch(env_id, type("P", (), {"name": "nmpc", "batched": False})(), seeds, kwargs)
+
+
+def test_mujocos_batched_rollout_steps_the_copies_as_mj_step_does_one_by_one():
+    """The robot's batch physics (one ``mujoco.rollout`` call, two threads, a payload per copy)
+    against the generic batch (deep copies of the env's physics, ``mj_step`` one by one)."""
+    from ocp_envs.core.simulator import SerialBatch
+    from ocp_envs.plants.manutec_r3.physics import MuJoCoBatch
+
+    physics = gym.make("ocp_envs/ManutecR3MinEnergy-v0").unwrapped.physics
+    n, rng = 5, np.random.default_rng(3)
+    fast, slow = MuJoCoBatch(physics, n, threads=2), SerialBatch(physics, n)
+    assert fast.threads == 2
+    for i in range(n):
+        x, p = rng.uniform(-1, 1, 6), np.array([rng.uniform(0, 10.0)])
+        fast.reset(i, x, p)
+        slow.reset(i, x, p)
+    a, b = np.zeros((n, 6)), np.zeros((n, 6))
+    for _ in range(20):
+        u = rng.uniform(-7.5, 7.5, (n, 3))
+        fast.step(u, a)
+        slow.step(u, b)
+        np.testing.assert_allclose(a, b, rtol=1e-13, atol=1e-13)
+    assert np.ptp(a[:, 3:], axis=0).max() > 0.1  # the copies went their own ways
+    fast.close()
