@@ -131,6 +131,17 @@ def _violations(constraints: dict[str, float], final: bool) -> tuple[float, floa
     return worst, path, term
 
 
+def _trajectory(model: Any, ts: list, xs: list, us: list) -> dict[str, Any]:
+    """A recorded episode: times, states, controls and their names."""
+    return {
+        "t": ts,
+        "x": xs,
+        "u": us,
+        "states": list(model.state_names),
+        "controls": list(model.control_names),
+    }
+
+
 def run_episode(env: gym.Env, policy: Policy, seed: int, record: bool = False) -> Episode:
     """One episode from ``reset(seed=seed)`` to its end; ``record`` keeps the trajectory."""
     policy.reset(seed)
@@ -161,16 +172,7 @@ def run_episode(env: gym.Env, policy: Policy, seed: int, record: bool = False) -
             xs.append(base.state.tolist())
             us.append(np.asarray(action, dtype=float).ravel().tolist())
             ts.append(float(info["time"]))
-    traj = None
-    if record:
-        m = base.problem.model
-        traj = {
-            "t": ts,
-            "x": xs,
-            "u": us,
-            "states": list(m.state_names),
-            "controls": list(m.control_names),
-        }
+    traj = _trajectory(base.problem.model, ts, xs, us) if record else None
     return Episode(
         seed,
         float(info["objective"]),
@@ -245,15 +247,7 @@ def run_batch(
             live &= ~done
     finally:
         vec.close()
-    traj = None
-    if record:
-        traj = {
-            "t": ts,
-            "x": xs,
-            "u": us,
-            "states": list(m.state_names),
-            "controls": list(m.control_names),
-        }
+    traj = _trajectory(m, ts, xs, us) if record else None
     return [
         Episode(
             int(seeds[i]),
