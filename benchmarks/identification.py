@@ -1,22 +1,35 @@
-"""Identification: wall time of multiple shooting + generalised Gauss-Newton against single
-shooting + ``scipy.optimize.least_squares`` (LM) at equal tolerance, and the EKF, in one run.
+"""Parameter identification: multiple shooting + Gauss-Newton against single shooting + LM.
 
-Each round runs the three methods one after the other (the order rotating from round to round),
-on the same noisy experiment from the same initial guess (the nominal values), relative step
-tolerance ``1e-8`` for both iterative methods; the ratio of the two wall times is taken per
-round and reported as median (min-max) over ``--rounds``. Both iterative methods compile their
-residual and sensitivity functions to C (``jit=None``, cached), or neither (``--no-jit``); the
-build is done before the first round and not timed. What differs by design is stated in the
-output: multiple shooting differentiates every interval with respect to its node state too
-(``nx + n_theta`` forward directions against ``n_theta``) and evaluates its intervals on two
-threads.
+Ours: Bock's multiple shooting with a generalised Gauss-Newton method (``ms-gn``,
+``baselines.identification``); anchor: single shooting with ``scipy.optimize.least_squares``
+(``method="lm"``, MINPACK, exact Jacobian; ``ss-lm``); beside them the augmented EKF's one pass
+over the record (``ekf``). Equal work: all three run on the same noisy experiment (seed 0) from
+the same initial guess (the nominal values), and both iterative methods stop on the same test,
+the relative step ``tol = 1e-8`` (MINPACK's ``xtol``; its ``ftol`` and ``gtol`` at their floor,
+so that the step test decides for both). Both compile their residual and sensitivity functions
+to C (``jit=None``) or, in a ``:vm`` case, neither (CasADi's virtual machine). Build: the C
+libraries are compiled by one untimed warm-up call of each method into the benchmark-local
+cache, emptied at the start; every timed call then builds its CasADi functions and loads its
+library from that cache (the estimators' own ``wall_time``, the same for all three). The three
+are interleaved round by round (``benchmarks/harness.py``) and the wall-time ratio
+``ss-lm / ms-gn`` is taken per round.
 
-The errors and basins of the three methods come from the identification leaderboard
-(``ocp-envs identification-leaderboard``); with ``--results DIR`` the table is printed from
-its results.
+What differs by design, for and against ours: multiple shooting evaluates its intervals on two
+threads (single shooting's one simulation cannot be split), and it differentiates every
+interval with respect to its node state as well as the unknowns (``nx + n_theta`` forward
+directions per evaluation against single shooting's ``n_theta``). Its claimed advantage is a
+larger basin of convergence from poor guesses, which this benchmark does not time: the errors
+and basins are the identification leaderboard's (``ocp-envs identification-leaderboard``);
+``--results DIR`` prints them from its stored results (not measured by this run).
 
-    python benchmarks/identification.py [--experiment truck] [--rounds 7] [--no-jit]
-        [--results leaderboards/identification/results]
+Cases (``--cases``): the truck's damper experiment compiled and in the virtual machine, the
+robot's payload-inertia experiment compiled.
+
+Target: multiple shooting's wall time at least 3x below single shooting's at equal tolerance
+(issue 13), in every case.
+
+    .venv/bin/python benchmarks/identification.py [--cases truck:jit,truck:vm,manutec_r3:jit]
+        [--rounds 7] [--results leaderboards/identification/results]
 """
 
 from __future__ import annotations
@@ -26,71 +39,106 @@ import json
 import statistics
 from pathlib import Path
 
+from harness import Report, Series, interleave, ratio, use_local_cache
+
 from baselines.identification import identify
 from ocp_envs.identification import EXPERIMENTS, identification_data
+
+METHODS = ("ms-gn", "ss-lm", "ekf")
+TOL = 1e-8
+"""The relative step tolerance of both iterative methods."""
+
+
+def run_case(rep: Report, experiment: str, mode: str, seed: int, rounds: int) -> None:
+    """The three methods interleaved on one experiment (see the module docstring)."""
+    data = identification_data(experiment, seed)
+    jit = None if mode == "jit" else False
+    opts = {"ms-gn": {"jit": jit, "tol": TOL}, "ss-lm": {"jit": jit, "tol": TOL}, "ekf": {}}
+    iters: dict[str, list[int]] = {m: [] for m in METHODS}
+    failed: dict[str, set[str]] = {m: set() for m in METHODS}
+
+    def call(m: str) -> float:
+        res = identify(data, m, **opts[m])
+        iters[m].append(res.iterations)
+        if not res.success:
+            failed[m].add(res.message)
+        return res.wall_time
+
+    got = interleave({m: (lambda m=m: call(m)) for m in METHODS}, rounds, warmup=1)
+    nx, nt = data.model.nx, len(data.unknowns)
+    label = f"{data.name} ({'compiled C' if mode == 'jit' else 'VM'})"
+    print(
+        f"{label}, seed {seed}: {data.n_samples} samples, {nx} states, {nt} unknowns, "
+        f"{rounds} rounds; sensitivity directions per evaluation: ms-gn {nx + nt}, ss-lm {nt}",
+        flush=True,
+    )
+    series = {m: rep.add(Series(f"{label}: {m}", got[m].values)) for m in METHODS}
+    for m in METHODS:
+        rep.add(Series(f"{label}: {m} iterations", [float(i) for i in iters[m]], "it"))
+        if failed[m]:
+            rep.note(f"{label}: {m} did not stop successfully: {'; '.join(sorted(failed[m]))}")
+    r = rep.add(ratio(series["ss-lm"], series["ms-gn"], f"{label}: ss-lm / ms-gn wall time"))
+    rep.target(
+        f"{label}: multiple shooting at least 3x faster than single shooting (issue 13)", r, 3.0
+    )
+
+
+def print_results(path: str) -> None:
+    """The identification leaderboard's errors and basins, from its stored results."""
+    rows = [json.loads(p.read_text()) for p in sorted(Path(path).glob("*.json"))]
+    med = statistics.median
+    print(
+        f"\nstored identification leaderboard results ({path}; not measured by this run)\n"
+        "experiment | method | max rel. error (median of seeds) | noise-free | basin 50 % "
+        "| basin 80 %"
+    )
+    for exp in sorted({r["experiment_name"] for r in rows}):
+        for m in METHODS:
+            mr = [r for r in rows if r["experiment_name"] == exp and r["method"] == m]
+            fits = [r["max_relative_error"] for r in mr if r["kind"] == "fit"]
+            nf = [r["max_relative_error"] for r in mr if r["kind"] == "noise-free"]
+            b = {
+                r["spread"]: f"{r['converged']}/{r['guesses']}" for r in mr if r["kind"] == "basin"
+            }
+            if fits:
+                print(
+                    f"{exp} | {m} | {med(fits):.2e} | {nf[0] if nf else float('nan'):.1e} | "
+                    f"{b.get(0.5, '-')} | {b.get(0.8, '-')}"
+                )
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--experiment", default="truck", choices=tuple(EXPERIMENTS))
+    ap.add_argument(
+        "--cases",
+        default="truck:jit,truck:vm,manutec_r3:jit",
+        help="comma-separated EXPERIMENT:MODE, MODE jit (compiled C) or vm",
+    )
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--rounds", type=int, default=7)
-    ap.add_argument("--no-jit", action="store_true")
     ap.add_argument("--results", help="identification leaderboard results to tabulate")
     args = ap.parse_args()
-
-    data = identification_data(args.experiment, args.seed)
-    jit = False if args.no_jit else None
-    opts = {"ms-gn": {"jit": jit}, "ss-lm": {"jit": jit}, "ekf": {}}
-    for m, o in opts.items():  # build / compile / load once, untimed
-        identify(data, m, **o)
-    times: dict[str, list[float]] = {m: [] for m in opts}
-    iters: dict[str, int] = {}
-    order = list(opts)
-    for r in range(args.rounds):
-        for m in order[r % 3 :] + order[: r % 3]:
-            res = identify(data, m, **opts[m])
-            times[m].append(res.wall_time)
-            iters[m] = res.iterations
-    ratios = [s / m for s, m in zip(times["ss-lm"], times["ms-gn"], strict=True)]
-    med = statistics.median
-    nx, nt = data.model.nx, len(data.unknowns)
-    print(
-        f"{data.name}, seed {args.seed}: {data.n_samples} samples, {nx} states, {nt} unknowns, "
-        f"{'VM' if args.no_jit else 'compiled C'}, {args.rounds} rounds"
+    cases = []
+    for case in args.cases.split(","):
+        exp, _, mode = case.partition(":")
+        if exp not in EXPERIMENTS or mode not in ("jit", "vm"):
+            raise SystemExit(
+                f"--cases: {case!r} must be EXPERIMENT:MODE with EXPERIMENT one of "
+                f"{', '.join(EXPERIMENTS)} and MODE jit or vm"
+            )
+        cases.append((exp, mode))
+    use_local_cache("identification")
+    rep = Report("identification")
+    for exp, mode in cases:
+        run_case(rep, exp, mode, args.seed, args.rounds)
+    rep.note(
+        "ms-gn evaluates its intervals on two threads (an advantage single shooting cannot "
+        "take); it also computes nx + n_theta sensitivity directions per interval against "
+        "single shooting's n_theta"
     )
-    for m in opts:
-        t = times[m]
-        print(
-            f"  {m:6s}: median {med(t):7.3f} s (min {min(t):.3f}, max {max(t):.3f}), "
-            f"{iters[m]} iterations"
-        )
-    print(
-        f"  ss-lm / ms-gn wall time: median {med(ratios):.2f} (min {min(ratios):.2f}, max "
-        f"{max(ratios):.2f}); sensitivity directions per evaluation: ms-gn {nx + nt}, ss-lm {nt}"
-    )
-
     if args.results:
-        rows = [json.loads(p.read_text()) for p in sorted(Path(args.results).glob("*.json"))]
-        print(
-            "\nexperiment | method | max rel. error (median of seeds) | noise-free | basin 50 %"
-            " | basin 80 %"
-        )
-        for exp in sorted({r["experiment_name"] for r in rows}):
-            for m in opts:
-                mr = [r for r in rows if r["experiment_name"] == exp and r["method"] == m]
-                fits = [r["max_relative_error"] for r in mr if r["kind"] == "fit"]
-                nf = [r["max_relative_error"] for r in mr if r["kind"] == "noise-free"]
-                b = {
-                    r["spread"]: f"{r['converged']}/{r['guesses']}"
-                    for r in mr
-                    if r["kind"] == "basin"
-                }
-                if fits:
-                    print(
-                        f"{exp} | {m} | {med(fits):.2e} | {nf[0] if nf else float('nan'):.1e} | "
-                        f"{b.get(0.5, '-')} | {b.get(0.8, '-')}"
-                    )
+        print_results(args.results)
+    rep.emit()
 
 
 if __name__ == "__main__":

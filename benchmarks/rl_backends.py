@@ -1,36 +1,65 @@
-"""RL training speed: stable-baselines3 (torch) against sbx (JAX) for the same algorithms and
-settings, in one run (issue 12, item 1).
+"""RL training speed: stable-baselines3 (torch) against sbx (JAX), the same algorithms and settings.
 
-For each algorithm and env, rounds alternate the two backends (the order swapping every round);
-each round trains a fresh agent for ``--steps`` env steps (SAC / TD3: one gradient step per env
-step after 100 random steps; PPO: ``n_steps`` 1024, 10 epochs of minibatches of 64, the libraries'
-defaults) and times ``learn`` alone. The first round of each backend is a warm-up (JAX compiles
-its update functions then) and is not counted. Reported: env steps per second, median over the
-counted rounds, and the ratio sbx / SB3 per round, median (min-max). Default networks of each
-library (both 256-256 for SAC / TD3, 64-64 for PPO).
+Anchor: stable-baselines3 (torch); the other backend: sbx (JAX), which ``baselines.rl.train``
+offers as ``backend="sbx"`` (issue 12, item 1). Equal work: for each algorithm and env, every
+call trains a fresh agent of one backend for the same env steps (SAC / TD3: ``--steps``, one
+gradient step per env step after 100 random steps; PPO: ``--ppo-steps``, ``n_steps`` 1024, 10
+epochs of minibatches of 64), with the same seed (the round), each library's default network
+(256-256 for SAC / TD3, 64-64 for PPO) and its other defaults, torch and JAX on the same number
+of CPU threads (``--threads``, default one each, as ``train`` runs them). Building the env and
+the agent is outside the clock for both; each backend first trains once, untimed, for a short
+run (imports and first calls), and then the backends are interleaved round by round
+(``benchmarks/harness.py``) and the ratio sbx / SB3 is taken per round. Two rates per call, both
+in env steps per second: over the whole ``learn`` call, and over its second half (from the
+first rollout at or after half the steps to the end). sbx compiles the functions of every fresh
+agent (they are not reused across agents) inside ``learn``: the whole-run rate includes that
+cost, as any training run pays it; the second-half rate excludes it, and excludes the same
+first half (random steps, first updates) for SB3. No target is claimed: the README quotes the
+measured ratios.
 
-    python benchmarks/rl_backends.py [--algos sac,td3,ppo] [--envs Pendulum-v1,...]
-        [--steps 2000] [--ppo-steps 8192] [--rounds 4]
+The default env is ``ocp_envs/BatchReactor-v0``; ``--envs Pendulum-v1,ocp_envs/BatchReactor-v0``
+adds Gymnasium's pendulum (and doubles the time). Without sbx installed (``pip install -e
+".[jax]"``; the project does not depend on it) only the SB3 series are measured, and the run
+says so.
 
-``--to-plateau SEEDS``: instead, for each of the project's envs in ``--envs``, train with
-``baselines.rl.train`` (the env's YAML entry, the full budget as the cap, the leaderboard's
-plateau criterion) on each backend, seeds interleaved (SB3 then sbx for seed 0, sbx then SB3
-for seed 1, ...), and report per backend the env steps to the plateau, the training steps per
-second and the final score (the leaderboard's score on its ten evaluation episodes): the speed
+Trained to the plateau, at equal final score (not run by ``make bench``: every run trains for
+minutes, more than a default run's budget):
+
+    .venv/bin/python benchmarks/rl_backends.py --to-plateau 2 --algos sac \\
+        --envs ocp_envs/BatchReactor-v0
+
+trains with ``baselines.rl.train`` (the env's YAML entry, the full budget as the cap, the
+leaderboard's plateau criterion; ``--cap STEPS`` a smaller cap; torch and JAX on one thread
+each) on each backend, seed ``k``
+in round ``k``, the backends' order interleaved as above (no warm-up: each run is long), and
+reports per backend the training steps per second (``train``'s own clock over ``learn``, sbx's
+compilation included), the env steps to the plateau and the final score (the leaderboard's
+score on its ten evaluation episodes), with the ratio of steps per second per seed: the speed
 at equal final score.
 
-Needs ``pip install sbx-rl`` (JAX); the project does not depend on it.
+    .venv/bin/python benchmarks/rl_backends.py [--algos sac,td3,ppo]
+        [--envs ocp_envs/BatchReactor-v0] [--steps 1000] [--ppo-steps 4096] [--rounds 5]
+        [--threads 1]
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
+import os
 import statistics
+import tempfile
 import time
 
 import gymnasium as gym
+from harness import Report, Series, interleave, ratio, use_local_cache
+from stable_baselines3.common.callbacks import BaseCallback
 
 import ocp_envs  # noqa: F401
+
+BACKENDS = ("sb3", "sbx")
+LEARNING_STARTS = 100
+PPO_N_STEPS = 1024
 
 
 def _classes(backend: str) -> dict[str, type]:
@@ -41,20 +70,89 @@ def _classes(backend: str) -> dict[str, type]:
     return {"sac": SAC, "td3": TD3, "ppo": PPO}
 
 
-def steps_per_second(backend: str, algo: str, env_id: str, steps: int, seed: int) -> float:
+class HalfClock(BaseCallback):
+    """Marks the clock and the step count at the first rollout that starts at or after
+    ``half`` env steps."""
+
+    def __init__(self, half: int) -> None:
+        super().__init__()
+        self.half = half
+        self.mark: tuple[float, int] | None = None
+
+    def _on_rollout_start(self) -> None:
+        if self.mark is None and self.num_timesteps >= self.half:
+            self.mark = (time.perf_counter(), self.num_timesteps)
+
+    def _on_step(self) -> bool:
+        return True
+
+
+def train_rates(backend: str, algo: str, env_id: str, steps: int, seed: int) -> tuple[float, float]:
+    """(whole ``learn``, its second half) in env steps per second of a fresh agent."""
     cls = _classes(backend)[algo]
     env = gym.make(env_id)
-    kwargs = {"learning_starts": 100} if algo in ("sac", "td3") else {"n_steps": 1024}
+    if algo in ("sac", "td3"):
+        kwargs = {"learning_starts": LEARNING_STARTS}
+    else:
+        kwargs = {"n_steps": PPO_N_STEPS}
     model = cls("MlpPolicy", env, seed=seed, verbose=0, **kwargs)
+    clock = HalfClock(steps // 2)
     t0 = time.perf_counter()
-    model.learn(steps)
-    return steps / (time.perf_counter() - t0)
+    model.learn(steps, callback=clock)
+    t1 = time.perf_counter()
+    env.close()
+    whole = model.num_timesteps / (t1 - t0)
+    if clock.mark is None:
+        return whole, float("nan")
+    tm, nm = clock.mark
+    return whole, (model.num_timesteps - nm) / (t1 - tm)
 
 
-def to_plateau(env_id: str, algo: str, seeds: int) -> None:
-    """Both backends trained to the plateau on ``env_id`` (see the module docstring)."""
-    import tempfile
+class Calls:
+    """Each method's call count: the seed of its next call (0 in the first round)."""
 
+    def __init__(self) -> None:
+        self.n: dict[str, int] = {}
+
+    def __call__(self, name: str) -> int:
+        self.n[name] = self.n.get(name, -1) + 1
+        return self.n[name]
+
+
+def compare(
+    rep: Report, backends: tuple[str, ...], algo: str, env_id: str, steps: int, rounds: int
+) -> None:
+    """The backends interleaved on one algorithm and env (see the module docstring)."""
+    warm = LEARNING_STARTS + 100 if algo in ("sac", "td3") else PPO_N_STEPS
+    for b in backends:  # untimed warm-up, the same for both
+        train_rates(b, algo, env_id, warm, 0)
+    seeds = Calls()
+    half: dict[str, list[float]] = {b: [] for b in backends}
+
+    def call(b: str) -> float:
+        whole, second = train_rates(b, algo, env_id, steps, seeds(b))
+        half[b].append(second)
+        return whole
+
+    got = interleave({b: (lambda b=b: call(b)) for b in backends}, rounds, warmup=0)
+    label = f"{env_id.split('/')[-1]} {algo} ({steps} steps)"
+    whole = {
+        b: rep.add(Series(f"{label}: {b}, whole learn", got[b].values, "steps/s"), spec=".4g")
+        for b in backends
+    }
+    second = {
+        b: rep.add(Series(f"{label}: {b}, second half", half[b], "steps/s"), spec=".4g")
+        for b in backends
+    }
+    if "sbx" in backends:
+        rep.add(ratio(whole["sbx"], whole["sb3"], f"{label}: sbx / SB3, whole learn"))
+        rep.add(ratio(second["sbx"], second["sb3"], f"{label}: sbx / SB3, second half"))
+
+
+def to_plateau(
+    rep: Report, backends: tuple[str, ...], env_id: str, algo: str, seeds: int, cap: int | None
+) -> None:
+    """The backends trained to the plateau on ``env_id`` (see the module docstring)."""
     from baselines.certified import certified_reference
     from baselines.rl import RLPolicy, train
     from leaderboards.entries import plateau_criterion
@@ -67,86 +165,108 @@ def to_plateau(env_id: str, algo: str, seeds: int) -> None:
     j_rand = random_floor(env_id, {}, EVAL_SEEDS)
     scale = suite_for(env_id).score_scale
     anchors = {"j_star": j_star, "j_random": j_rand, "scale": scale}
-    out: dict[str, list[tuple[int, float, float, str]]] = {"sb3": [], "sbx": []}
     env = gym.make(env_id)
-    for seed in range(seeds):
-        for backend in ("sb3", "sbx") if seed % 2 == 0 else ("sbx", "sb3"):
-            with tempfile.TemporaryDirectory() as tmp:
-                res = train(
-                    env_id,
-                    algo,
-                    seed,
-                    out_dir=tmp,
-                    tensorboard=False,
-                    plateau=plateau_criterion(anchors),
-                    backend=backend,
-                )
-                policy = RLPolicy(tmp)
-                eps = [run_episode(env, policy, s) for s in EVAL_SEEDS]
-            raw = [normalised_score(e.objective, j_star, j_rand, scale) for e in eps]
-            bad = [e.max_violation > VIOLATION_TOL for e in eps]
-            score = float(statistics.mean(episode_scores(raw, bad)))
-            out[backend].append(
-                (res.env_steps, res.steps_per_second, score, res.plateau["verdict"])
+    calls = Calls()
+    rows: dict[str, list[tuple[int, float, str]]] = {b: [] for b in backends}
+
+    def call(backend: str) -> float:
+        seed = calls(backend)
+        with tempfile.TemporaryDirectory() as tmp:
+            res = train(
+                env_id,
+                algo,
+                seed,
+                timesteps=cap,
+                out_dir=tmp,
+                tensorboard=False,
+                plateau=plateau_criterion(anchors),
+                backend=backend,
             )
-            print(
-                f"  {backend} seed {seed}: {res.env_steps} env steps, "
-                f"{res.steps_per_second:.0f} steps/s, score {score:.2f} ({res.plateau['verdict']})",
-                flush=True,
-            )
-    med = statistics.median
-    for backend, rows in out.items():
+            policy = RLPolicy(tmp)
+            eps = [run_episode(env, policy, s) for s in EVAL_SEEDS]
+        raw = [normalised_score(e.objective, j_star, j_rand, scale) for e in eps]
+        bad = [e.max_violation > VIOLATION_TOL for e in eps]
+        score = float(statistics.mean(episode_scores(raw, bad)))
+        verdict = res.plateau["verdict"] if res.plateau else "-"
+        rows[backend].append((res.env_steps, score, verdict))
         print(
-            f"{env_id:28s} {algo} {backend}: median {med(r[0] for r in rows):.0f} env steps to "
-            f"the plateau, {med(r[1] for r in rows):.0f} steps/s, score median "
-            f"{med(r[2] for r in rows):.2f} (min {min(r[2] for r in rows):.2f}); "
-            f"{sum(r[3] == 'plateau' for r in rows)}/{len(rows)} at plateau"
+            f"  {backend} seed {seed}: {res.env_steps} env steps, {res.steps_per_second:.0f} "
+            f"steps/s, score {score:.2f} ({verdict})",
+            flush=True,
         )
-    ratio = [b[1] / a[1] for a, b in zip(out["sb3"], out["sbx"], strict=True)]
-    print(f"sbx / SB3 steps/s per seed: {', '.join(f'{r:.2f}' for r in ratio)}")
+        return res.steps_per_second
+
+    got = interleave({b: (lambda b=b: call(b)) for b in backends}, seeds, warmup=0)
+    label = f"{env_id.split('/')[-1]} {algo} to the plateau"
+    rate = {
+        b: rep.add(Series(f"{label}: {b} steps/s", got[b].values, "steps/s"), spec=".4g")
+        for b in backends
+    }
+    for b in backends:
+        rep.add(Series(f"{label}: {b} env steps", [float(r[0]) for r in rows[b]], "steps"))
+        rep.add(Series(f"{label}: {b} final score", [r[1] for r in rows[b]], ""), spec=".4g")
+        at = sum(r[2] == "plateau" for r in rows[b])
+        rep.note(f"{label}: {b} stopped at the plateau in {at} of {len(rows[b])} seeds")
+    if "sbx" in backends:
+        rep.add(ratio(rate["sbx"], rate["sb3"], f"{label}: sbx / SB3 steps/s"))
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--algos", default="sac,td3,ppo")
-    ap.add_argument("--envs", default="Pendulum-v1,ocp_envs/BatchReactor-v0")
-    ap.add_argument("--steps", type=int, default=2000, help="env steps per SAC / TD3 round")
-    ap.add_argument("--ppo-steps", type=int, default=8192, help="env steps per PPO round")
-    ap.add_argument("--rounds", type=int, default=4, help="counted rounds (plus one warm-up)")
+    ap.add_argument("--envs", default="ocp_envs/BatchReactor-v0")
+    ap.add_argument("--steps", type=int, default=1000, help="env steps per SAC / TD3 call")
+    ap.add_argument("--ppo-steps", type=int, default=4096, help="env steps per PPO call")
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--threads", type=int, default=1, help="CPU threads of torch and of JAX")
     ap.add_argument("--to-plateau", type=int, metavar="SEEDS", help="train to the plateau")
+    ap.add_argument("--cap", type=int, help="--to-plateau: env steps cap (default: full budget)")
     args = ap.parse_args()
-    import jax
-    import sbx
+    algos = [a for a in args.algos.split(",") if a]
+    bad = sorted(set(algos) - {"sac", "td3", "ppo"})
+    if bad:
+        raise SystemExit(f"--algos: unknown {bad}; allowed: sac, td3, ppo")
+    if args.threads < 1:
+        raise SystemExit(f"--threads {args.threads} must be >= 1")
+    use_local_cache("rl_backends")
+    rep = Report("rl_backends")
+    threads = 1 if args.to_plateau else args.threads  # train() runs both on one thread
+    # before JAX is first imported (as baselines.rl.training does for train(backend="sbx"))
+    os.environ.setdefault(
+        "XLA_FLAGS",
+        f"--xla_cpu_multi_thread_eigen={'true' if threads > 1 else 'false'} "
+        f"intra_op_parallelism_threads={threads}",
+    )
     import stable_baselines3
     import torch
 
-    print(
+    torch.set_num_threads(threads)
+    head = (
         f"stable-baselines3 {stable_baselines3.__version__} (torch {torch.__version__}, "
-        f"{torch.get_num_threads()} threads) against sbx {sbx.__version__} (jax "
-        f"{jax.__version__}, {jax.devices()[0].platform})"
+        f"{torch.get_num_threads()} thread(s))"
     )
-    if args.to_plateau:
-        for env_id in args.envs.split(","):
-            for algo in args.algos.split(","):
-                to_plateau(env_id, algo, args.to_plateau)
-        return
-    med = statistics.median
-    for env_id in args.envs.split(","):
-        for algo in args.algos.split(","):
-            steps = args.ppo_steps if algo == "ppo" else args.steps
-            rates: dict[str, list[float]] = {"sb3": [], "sbx": []}
-            for r in range(args.rounds + 1):
-                order = ("sb3", "sbx") if r % 2 == 0 else ("sbx", "sb3")
-                for backend in order:
-                    rate = steps_per_second(backend, algo, env_id, steps, seed=r)
-                    if r:  # round 0 is the warm-up
-                        rates[backend].append(rate)
-            ratios = [x / s for x, s in zip(rates["sbx"], rates["sb3"], strict=True)]
-            print(
-                f"{env_id:28s} {algo}: SB3 {med(rates['sb3']):7.0f} steps/s, sbx "
-                f"{med(rates['sbx']):7.0f} steps/s; sbx / SB3 median {med(ratios):.2f} (min "
-                f"{min(ratios):.2f}, max {max(ratios):.2f}; {args.rounds} rounds of {steps} steps)"
-            )
+    if importlib.util.find_spec("sbx") is None:
+        backends: tuple[str, ...] = ("sb3",)
+        print(f"{head}; sbx is not installed (pip install -e '.[jax]'): only SB3 is measured")
+        rep.note("sbx not installed: only the SB3 series were measured, no ratio")
+    else:
+        import jax
+        import sbx
+
+        backends = BACKENDS
+        print(
+            f"{head} against sbx {sbx.__version__} (jax {jax.__version__}, "
+            f"{jax.devices()[0].platform}, XLA_FLAGS={os.environ['XLA_FLAGS']!r})",
+            flush=True,
+        )
+    for env_id in [e for e in args.envs.split(",") if e]:
+        for algo in algos:
+            if args.to_plateau:
+                to_plateau(rep, backends, env_id, algo, args.to_plateau, args.cap)
+            else:
+                steps = args.ppo_steps if algo == "ppo" else args.steps
+                compare(rep, backends, algo, env_id, steps, args.rounds)
+    rep.emit()
 
 
 if __name__ == "__main__":

@@ -1,37 +1,52 @@
-"""``ocp-envs solve`` for every registered env with the leaderboard's arguments, and longer cases.
+"""`ocp-envs solve`: every env's certified optimum, time and iteration limits.
 
-Each case runs the command line (``ocp-envs solve ENV --arg ...``) as its own process with a
-fresh, empty ``OCP_ENVS_CACHE`` (nothing cached: every NLP is built, every C library the solve
-might compile is compiled), one after the other, and records the wall time of the whole command,
-its exit status and its status line.
+Not a comparison: each case is the command line ``ocp-envs solve ENV --arg ... --quiet
+--time-limit T`` run as its own process with an empty cache of its own (a folder of the
+benchmark-local cache, emptied before every call: every NLP is built and every C library the
+solve compiles is compiled, each time), and the benchmark records the wall time of the whole
+command, its exit status, its J*, the iterations it reports and its status line. The cases are
+called in the harness's interleaved order (``benchmarks/harness.py``), once per round, with no
+warm-up (a warm-up would only fill a cache that every call empties). A round costs minutes
+(every env's solve, one after the other), so the default is one round; ``--rounds`` adds
+more.
 
-- The leaderboard's arguments are read from the project (``leaderboards.suites.suite_for(env_id)
-  .env_kwargs(env_id)``: the rig's sine at 1 s, seismic at 2 s, the defaults elsewhere); the
-  target is every env certified in under 2 minutes.
-- Longer cases (``--no-extra`` skips them): the issue's slow and failing commands — the rig's
-  sine at its default 5 s and at ``duration=0.2``, the seismic record at its default 10 s (it
-  stops at the time limit), the robot with a 15 kg payload (infeasible), the batch reactor with
-  ``p1=1e300`` (not certified, with the reason).
+- Leaderboard cases: every registered env with the leaderboard's arguments
+  (``leaderboards.suites.suite_for(env_id).kwargs(env_id)``: the rig's sine at 1 s, the seismic
+  record at 2 s, the defaults elsewhere).
+- Longer cases (``--no-extra`` skips them): the rig's sine at its default 5 s and at
+  ``duration=0.2``, the seismic record at its default 10 s (it stops at the time limit), the
+  robot with a 15 kg payload (infeasible), the batch reactor with ``p1=1e300`` (not certified,
+  with the reason).
 
-    python benchmarks/solve_all.py [--time-limit 120] [--no-extra]
+The project's limits: ``--time-limit`` bounds the whole solve, checks included (the main solve
+may use 75 % of it, the checks the rest; the transcriptions' Ipopt solves stop themselves, the
+rig's iteration cap is sized from a timing probe), and the solve runs in a child process that is
+killed at the limit plus a grace of max(10 s, 10 % of the limit) if a phase cannot stop by
+itself. ``--max-iter N`` passes the iteration limit of each optimisation solve to every case
+(default: none, the solvers' own).
+
+Targets: with the leaderboard's arguments every env certified (exit status 0) in under 2
+minutes on 2 cores (issue 9, section 4); every longer case returns within the time limit plus
+its grace; with ``--max-iter N``, every case's main solve at most ``N`` iterations.
+
+    .venv/bin/python benchmarks/solve_all.py [--time-limit 120] [--max-iter N] [--rounds 1]
+        [--no-extra] [--envs ID,...]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
-import platform
+import re
 import shutil
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
-import casadi
-import gymnasium
-import numpy
+from harness import Report, Series, interleave, use_local_cache
 
 from leaderboards.suites import suite_for
 from ocp_envs.registry import env_ids
@@ -43,6 +58,13 @@ EXTRA: tuple[tuple[str, dict], ...] = (
     ("ocp_envs/ManutecR3MinEnergy-v0", {"payload": 15}),
     ("ocp_envs/BatchReactor-v0", {"p1": 1e300}),
 )
+LEADERBOARD_LIMIT = 120.0
+"""Seconds: the target of every leaderboard case (issue 9), whatever ``--time-limit`` is."""
+
+
+def grace(time_limit: float) -> float:
+    """The grace after the limit at which ``ocp-envs solve`` kills its child process."""
+    return max(10.0, 0.1 * time_limit)
 
 
 def command() -> list[str]:
@@ -50,16 +72,23 @@ def command() -> list[str]:
     return [str(exe)] if exe.is_file() else [sys.executable, "-m", "leaderboards.cli"]
 
 
-def run_case(env_id: str, kwargs: dict, time_limit: float) -> dict:
+def run_case(
+    env_id: str, kwargs: dict, time_limit: float, max_iter: int | None, cache: Path
+) -> dict:
+    """One ``ocp-envs solve`` with an emptied ``cache``: wall time, exit status, J*,
+    iterations, status."""
     args = [f"{k}={json.dumps(v)}" for k, v in kwargs.items()]
     argv = [*command(), "solve", env_id, "--quiet", "--time-limit", f"{time_limit:g}"]
+    if max_iter is not None:
+        argv += ["--max-iter", str(max_iter)]
     for a in args:
         argv += ["--arg", a]
-    cache = tempfile.mkdtemp(prefix="ocp-envs-cache-")
+    shutil.rmtree(cache, ignore_errors=True)
+    cache.mkdir(parents=True)
     try:
         t0 = time.perf_counter()
         proc = subprocess.run(
-            argv, capture_output=True, text=True, env={**os.environ, "OCP_ENVS_CACHE": cache}
+            argv, capture_output=True, text=True, env={**os.environ, "OCP_ENVS_CACHE": str(cache)}
         )
         seconds = time.perf_counter() - t0
     finally:
@@ -68,14 +97,14 @@ def run_case(env_id: str, kwargs: dict, time_limit: float) -> dict:
     status = next((ln[len("status: ") :] for ln in lines if ln.startswith("status: ")), "")
     head = lines[0] if lines else ""
     j = head.split("J* = ")[1].split(" ")[0] if "J* = " in head else "-"
+    it = re.search(r"; (\d+) it, [0-9.]+ s\)$", head)
     if not status:
         status = (proc.stderr.strip().splitlines() or ["(no output)"])[-1]
     return {
-        "env": env_id.split("/")[-1],
-        "args": " ".join(args) or "-",
         "seconds": seconds,
         "rc": proc.returncode,
         "J": j,
+        "iterations": float(it.group(1)) if it else math.nan,
         "status": status,
     }
 
@@ -83,36 +112,75 @@ def run_case(env_id: str, kwargs: dict, time_limit: float) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--time-limit", type=float, default=120.0)
+    ap.add_argument("--max-iter", type=int, help="iteration limit of each solve (default: none)")
+    ap.add_argument("--rounds", type=int, default=1)
     ap.add_argument("--no-extra", action="store_true", help="only the leaderboard's arguments")
+    ap.add_argument("--envs", default="", help="comma-separated env ids (default: all)")
     opts = ap.parse_args()
+    root = use_local_cache("solve_all")
+    rep = Report("solve_all")
+    envs = [e for e in opts.envs.split(",") if e] or list(env_ids())
+    unknown = sorted(set(envs) - set(env_ids()))
+    if unknown:
+        raise SystemExit(f"--envs: unknown env id(s) {unknown}")
+    cases = [(e, suite_for(e).kwargs(e), "leaderboard") for e in envs]
+    if not opts.no_extra:
+        cases += [(e, kw, "longer") for e, kw in EXTRA if e in envs]
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(
-        f"ocp-envs solve, fresh OCP_ENVS_CACHE per case, --time-limit {opts.time_limit:g}; "
-        f"{os.cpu_count()} cores, load {load:.1f} at start; Python {platform.python_version()}, "
-        f"casadi {casadi.__version__}, numpy {numpy.__version__}, gymnasium {gymnasium.__version__}"
+        f"ocp-envs solve, an emptied cache per call, --time-limit {opts.time_limit:g}; "
+        f"{os.cpu_count()} cores, load {load:.1f} at start",
+        flush=True,
     )
-    cases = [(e, suite_for(e).kwargs(e), "leaderboard") for e in env_ids()]
-    if not opts.no_extra:
-        cases += [(e, kw, "longer") for e, kw in EXTRA]
-    rows = []
-    for env_id, kwargs, kind in cases:
-        r = run_case(env_id, kwargs, opts.time_limit)
-        r["kind"] = kind
-        rows.append(r)
-        print(f"  ... {r['env']} {r['args']}: {r['seconds']:.1f} s, exit {r['rc']}", flush=True)
-    print(f"{'case':<12}{'env':<26}{'arguments':<16}{'wall s':>8}{'exit':>5}  {'J*':<16}status")
-    for r in rows:
-        print(
-            f"{r['kind']:<12}{r['env']:<26}{r['args']:<16}{r['seconds']:8.1f}{r['rc']:5d}  "
-            f"{r['J']:<16}{r['status']}"
-        )
-    board = [r for r in rows if r["kind"] == "leaderboard"]
-    ok = all(r["rc"] == 0 and r["seconds"] < 120 for r in board)
-    print(
-        f"leaderboard arguments: {sum(r['rc'] == 0 for r in board)} of {len(board)} certified, "
-        f"slowest {max(r['seconds'] for r in board):.1f} s (target: all certified, each < 120 s): "
-        f"{'meets' if ok else 'misses'}"
+
+    runs: dict[str, list[dict]] = {}
+
+    def call(name: str, env_id: str, kwargs: dict, i: int) -> float:
+        r = run_case(env_id, kwargs, opts.time_limit, opts.max_iter, root / f"case{i}")
+        runs.setdefault(name, []).append(r)
+        print(f"  ... {name}: {r['seconds']:.1f} s, exit {r['rc']}, {r['status']}", flush=True)
+        return r["seconds"]
+
+    names = []
+    for i, (env_id, kwargs, kind) in enumerate(cases):
+        args = "".join(f" {k}={json.dumps(v)}" for k, v in kwargs.items())
+        names.append((f"{kind} {env_id.split('/')[-1]}{args}", env_id, kwargs, kind, i))
+    got = interleave(
+        {n: (lambda n=n, e=e, kw=kw, i=i: call(n, e, kw, i)) for n, e, kw, _, i in names},
+        opts.rounds,
+        warmup=0,
     )
+
+    print(f"{'case':<52}{'wall s':>8}{'exit':>5}{'it':>6}  {'J*':<16}status")
+    for n, *_ in names:
+        for r in runs[n]:
+            print(
+                f"{n:<52}{r['seconds']:8.1f}{r['rc']:5d}{r['iterations']:6.0f}  {r['J']:<16}"
+                f"{r['status']}"
+            )
+    limit = opts.time_limit + grace(opts.time_limit)
+    for n, _, _, kind, _ in names:
+        wall = rep.add(Series(f"{n}: wall time", got[n].values), spec=".3g")
+        rc = rep.add(Series(f"{n}: exit status", [float(r["rc"]) for r in runs[n]], ""), spec="g")
+        its = [r["iterations"] for r in runs[n]]
+        if not any(math.isnan(v) for v in its):
+            it = rep.add(Series(f"{n}: iterations", its, "it"), spec="g")
+            if opts.max_iter is not None:
+                rep.target(f"{n}: within --max-iter {opts.max_iter}", it, opts.max_iter, "<=")
+        if kind == "leaderboard":
+            rep.target(f"{n}: certified (exit status 0)", rc, 0.0, "<=")
+            rep.target(f"{n}: solved in under 2 minutes (issue 9)", wall, LEADERBOARD_LIMIT, "<=")
+        else:
+            rep.target(
+                f"{n}: returns within the time limit {opts.time_limit:g} s plus its grace",
+                wall,
+                limit,
+                "<=",
+            )
+    for n, *_ in names:
+        statuses = sorted({f"exit {r['rc']}, J* {r['J']}: {r['status']}" for r in runs[n]})
+        rep.note(f"{n}: {'; '.join(statuses)}")
+    rep.emit()
 
 
 if __name__ == "__main__":
