@@ -228,6 +228,14 @@ def main() -> None:
         raise SystemExit(f"--algos: unknown {bad}; allowed: sac, td3, ppo")
     if args.threads < 1:
         raise SystemExit(f"--threads {args.threads} must be >= 1")
+    if not args.to_plateau and (
+        args.steps < 2 * LEARNING_STARTS or args.ppo_steps < 2 * PPO_N_STEPS
+    ):
+        raise SystemExit(
+            f"--steps {args.steps} / --ppo-steps {args.ppo_steps}: need at least "
+            f"{2 * LEARNING_STARTS} / {2 * PPO_N_STEPS}, so that the second half of a run is "
+            "past the random steps / the first PPO update"
+        )
     use_local_cache("rl_backends")
     rep = Report("rl_backends")
     threads = 1 if args.to_plateau else args.threads  # train() runs both on one thread
