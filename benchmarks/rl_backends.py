@@ -229,12 +229,13 @@ def main() -> None:
     if args.threads < 1:
         raise SystemExit(f"--threads {args.threads} must be >= 1")
     if not args.to_plateau and (
-        args.steps < 2 * LEARNING_STARTS or args.ppo_steps < 2 * PPO_N_STEPS
+        args.steps < 2 * (LEARNING_STARTS + 100) or args.ppo_steps < 2 * PPO_N_STEPS
     ):
         raise SystemExit(
             f"--steps {args.steps} / --ppo-steps {args.ppo_steps}: need at least "
-            f"{2 * LEARNING_STARTS} / {2 * PPO_N_STEPS}, so that the second half of a run is "
-            "past the random steps / the first PPO update"
+            f"{2 * (LEARNING_STARTS + 100)} / {2 * PPO_N_STEPS}, so that the second half of a "
+            "run starts after the random steps and the first 100 gradient steps / the first PPO "
+            "update"
         )
     use_local_cache("rl_backends")
     rep = Report("rl_backends")
