@@ -1,4 +1,4 @@
-"""Time of one EKF step (predict + update) on a 5-state nonlinear model, against do-mpc's EKF.
+"""EKF step: one predict + update on a 5-state nonlinear model, against do-mpc's EKF
 
 The model (defined here, self-contained) has the structure of an electro-hydraulic actuator in
 scaled units: piston position and velocity, load pressure, servo-valve spool position and
@@ -23,23 +23,34 @@ Three implementations of the same discrete EKF run on the same measurement seque
 - a straightforward numpy EKF that calls plain CasADi Functions for ``F``, ``dF/dx``, ``h`` and
   ``dh/dx`` (a second anchor, also checked against ours).
 
-Each repeat runs ``--steps`` filter steps from the same initial estimate (the anchors:
-``--anchor-steps``; do-mpc's history is reset before each repeat, as its ``make_step`` appends to a
-growing history); the time per step of a repeat is the mean over the repeat, and the median over
-the repeats is reported.
+Equal work: the three filters run the same ``--steps`` filter steps of the same measurement
+sequence from the same initial estimate and covariance, with the same ``Q`` and ``R`` (do-mpc's
+history is reset before each run, as its ``make_step`` appends to a growing history). Rounds
+interleave the three (``benchmarks/harness.py``), one untimed warm-up run of each first; a
+round's value is a filter's mean time per step over the run, and the ratios anchor / ours are
+taken per round. Also in the same rounds: ours' compiled step function alone (one ``evaluate``
+of its buffers per step). Builds are excluded from the step times for all three and timed
+apart, in interleaved rounds of their own, each from a fresh benchmark-local cache (one untimed
+warm-up build each first: it absorbs do-mpc's import).
 
-    python benchmarks/ekf_step.py [--steps 5000] [--anchor-steps 300] [--repeats 7]
+Target (issue 3): ours at most 0.1 ms per step (median, and the worst round) on this 5-state
+model. The ratios against do-mpc's EKF and the numpy EKF are reported without a target; the
+estimates of the three filters are compared on the same run and their largest difference is
+printed.
+
+    python benchmarks/ekf_step.py [--steps 1000] [--rounds 11]
 """
 
 from __future__ import annotations
 
 import argparse
-import statistics
+import shutil
 import time
 import warnings
 
 import casadi as ca
 import numpy as np
+from harness import Report, Series, interleave, ratio, use_local_cache  # benchmarks/
 
 from baselines.ekf import ExtendedKalmanFilter
 from ocp_envs.core.model import Parameter, PlantModel, Variable
@@ -176,101 +187,125 @@ def time_per_step(run, n: int) -> float:
     return (time.perf_counter() - t0) / n
 
 
+def _empty(path) -> None:
+    shutil.rmtree(path, ignore_errors=True)
+    path.mkdir(parents=True, exist_ok=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=5000)
-    ap.add_argument("--anchor-steps", type=int, default=300)
-    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--steps", type=int, default=1000, help="filter steps per run (all three)")
+    ap.add_argument("--rounds", type=int, default=11)
     args = ap.parse_args()
-    if args.repeats < 5:
-        ap.error("--repeats must be >= 5")
+    cache = use_local_cache("ekf_step")
+    rep = Report("ekf_step")
 
     model = hydraulic_model()
     sim = default_simulator(model, DT)
     p = model.default_parameters().as_array()
-    us, ys = trajectory(model, sim.function(), max(args.steps, args.anchor_steps))
+    n = args.steps
+    us, ys = trajectory(model, sim.function(), n)
     u_list, y_list = list(us), list(ys)
-
-    t_build = time.perf_counter()
-    ours = ExtendedKalmanFilter(model, DT, Q=Q_STD, R=R_STD, x0=X0_EST, P0=P0_STD, simulator=sim)
-    t_build = time.perf_counter() - t_build
-    plain = PlainCasadiEKF(model, sim, p)
-    try:
-        dompc = make_dompc_ekf(model, sim, p)
-        dompc_error = None
-    except Exception as exc:  # do-mpc missing or its API changed: report, keep the other anchor
-        dompc, dompc_error = None, f"{type(exc).__name__}: {exc}"
-
-    # ---- agreement on the anchor run -----------------------------------------------------------
-    n_a = args.anchor_steps
-    est_ours = np.array([ours.step(u, y) for u, y in zip(u_list[:n_a], y_list[:n_a], strict=True)])
-    plain.reset(X0_EST, np.diag(P0_STD**2))
-    est_plain = np.array(
-        [plain.step(u, y).copy() for u, y in zip(u_list[:n_a], y_list[:n_a], strict=True)]
-    )
     Q, R = np.diag(Q_STD**2), np.diag(R_STD**2)
+
+    # ---- builds, each from a fresh cache ------------------------------------------------------
+    built: dict[str, object] = {}
+    makers = {
+        "ours": lambda: ExtendedKalmanFilter(
+            model, DT, Q=Q_STD, R=R_STD, x0=X0_EST, P0=P0_STD, simulator=sim
+        ),
+        "numpy EKF": lambda: PlainCasadiEKF(model, sim, p),
+        "do-mpc EKF": lambda: make_dompc_ekf(model, sim, p),
+    }
+    dompc_error = None
+    try:
+        makers["do-mpc EKF"]()
+    except Exception as exc:  # do-mpc missing or its API changed: report, keep the other anchor
+        dompc_error = f"{type(exc).__name__}: {exc}"
+        del makers["do-mpc EKF"]
+
+    def build(name: str) -> None:
+        _empty(cache)
+        built[name] = makers[name]()
+
+    print(
+        f"EKF step (predict + update), 5-state hydraulic actuator, RK4 10 substeps, {n} steps "
+        f"per run (all filters), {args.rounds} interleaved rounds",
+        flush=True,
+    )
+    b = interleave({k: (lambda k=k: build(k)) for k in makers}, args.rounds, warmup=1)
+    for name, series in b.items():
+        rep.add(Series(f"{name}: build (fresh cache)", series.values, "s"))
+    ours, plain = built["ours"], built["numpy EKF"]
+    dompc = built.get("do-mpc EKF")
+
+    # ---- agreement on the timed run ------------------------------------------------------------
+    pairs = list(zip(u_list, y_list, strict=True))
+    ours.reset()
+    est_ours = np.array([ours.step(u, y) for u, y in pairs])
+    plain.reset(X0_EST, np.diag(P0_STD**2))
+    est_plain = np.array([plain.step(u, y).copy() for u, y in pairs])
+    est = {"numpy EKF": est_plain}
     if dompc is not None:
         reset_dompc(dompc)
-        est_dompc = np.array(
-            [
-                dompc.make_step(y.reshape(-1, 1), u.reshape(-1, 1), Q, R).ravel()
-                for u, y in zip(u_list[:n_a], y_list[:n_a], strict=True)
-            ]
+        est["do-mpc EKF"] = np.array(
+            [dompc.make_step(y.reshape(-1, 1), u.reshape(-1, 1), Q, R).ravel() for u, y in pairs]
         )
 
-    # ---- timing ----------------------------------------------------------------------------------
+    # ---- timing --------------------------------------------------------------------------------
     def run_ours() -> None:
         ours.reset()
         step = ours.step
-        for u, y in zip(u_list[: args.steps], y_list[: args.steps], strict=True):
+        for u, y in pairs:
             step(u, y)
 
     def run_plain() -> None:
         plain.reset(X0_EST, np.diag(P0_STD**2))
-        for u, y in zip(u_list[:n_a], y_list[:n_a], strict=True):
+        for u, y in pairs:
             plain.step(u, y)
 
     def run_dompc() -> None:
         reset_dompc(dompc)
-        for u, y in zip(u_list[:n_a], y_list[:n_a], strict=True):
+        for u, y in pairs:
             dompc.make_step(y.reshape(-1, 1), u.reshape(-1, 1), Q, R)
 
-    t_ours, t_plain, t_dompc = [], [], []
-    for _ in range(args.repeats):
-        t_ours.append(time_per_step(run_ours, args.steps))
-        t_plain.append(time_per_step(run_plain, n_a))
-        if dompc is not None:
-            t_dompc.append(time_per_step(run_dompc, n_a))
-    t_eval = time_per_step(
-        lambda: [ours.step_function.evaluate() for _ in range(args.steps)], args.steps
-    )
+    evaluate = ours.step_function.evaluate
 
-    med = statistics.median
-    us_ = 1e6
-    ratio = (lambda t: med(t) / med(t_ours)) if t_ours else None
-    print(
-        f"EKF step (predict + update), 5-state hydraulic actuator, RK4 10 substeps, "
-        f"{args.repeats} repeats"
-    )
-    print(
-        f"ours (baselines.ekf, one SX function, buffer call): median {med(t_ours) * us_:8.2f} us "
-        f"(min {min(t_ours) * us_:.2f}, max {max(t_ours) * us_:.2f}; {args.steps} steps/repeat); "
-        f"compiled function alone {t_eval * us_:.2f} us; "
-        f"{ours.step_function.function.n_instructions()} instructions; built in {t_build:.2f} s"
-    )
-    print(
-        f"numpy EKF around plain CasADi calls             : median {med(t_plain) * us_:8.2f} us "
-        f"(ratio to ours {ratio(t_plain):.1f}); max |x - ours| "
-        f"{np.max(np.abs(est_plain - est_ours)):.1e}"
-    )
+    def run_eval() -> None:
+        for _ in range(n):
+            evaluate()
+
+    methods = {
+        "ours": lambda: time_per_step(run_ours, n),
+        "numpy EKF": lambda: time_per_step(run_plain, n),
+        "ours: compiled function alone": lambda: time_per_step(run_eval, n),
+    }
     if dompc is not None:
-        print(
-            f"do-mpc {_dompc_version()} EKF (discrete model, same RK4 map)  : median "
-            f"{med(t_dompc) * us_:8.2f} us (ratio to ours {ratio(t_dompc):.1f}; "
-            f"{n_a} steps/repeat); max |x - ours| {np.max(np.abs(est_dompc - est_ours)):.1e}"
+        methods["do-mpc EKF"] = lambda: time_per_step(run_dompc, n)
+    got = interleave(methods, args.rounds, warmup=1)
+    us_ = {k: Series(k, [t * 1e6 for t in v.values], "us") for k, v in got.items()}
+    t_ours = rep.add(
+        Series("ours (baselines.ekf, one SX function, buffer call)", us_["ours"].values, "us")
+    )
+    rep.add(us_["ours: compiled function alone"])
+    rep.add(us_["numpy EKF"], "numpy EKF around plain CasADi calls")
+    if dompc is not None:
+        rep.add(
+            Series(
+                f"do-mpc {_dompc_version()} EKF (discrete model, same RK4 map)",
+                us_["do-mpc EKF"].values,
+                "us",
+            )
         )
-    else:
-        print(f"do-mpc EKF unavailable ({dompc_error}); anchor: the numpy EKF above")
+    for name in ("numpy EKF", "do-mpc EKF"):
+        if name in us_:
+            rep.add(ratio(us_[name], t_ours, f"{name} / ours"))
+            rep.note(f"{name}: max |x - ours| {np.max(np.abs(est[name] - est_ours)):.1e}")
+    if dompc_error is not None:
+        rep.note(f"do-mpc EKF unavailable ({dompc_error}); anchor: the numpy EKF")
+    rep.note(f"ours: {ours.step_function.function.n_instructions()} instructions per step")
+    rep.target("ours at most 0.1 ms per EKF step", t_ours, 100.0, "<=")
+    rep.emit()
 
 
 def _import_dompc():

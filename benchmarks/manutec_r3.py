@@ -1,13 +1,31 @@
-"""Manutec r3: env step rate against Gymnasium's ``Reacher-v5``, OCP solve times against a plain
-``casadi.Opti`` collocation, and the cost of the Pinocchio-derived dynamics against the closed form.
+"""Manutec r3: MuJoCo env step against Reacher-v5, and the cost of the Pinocchio-derived dynamics
 
-All ratios are measured in the same run. Env rates: both envs through ``gym.make``, interleaved,
-``--steps`` steps per repeat (resets included), median of ``--repeats``. OCP times: the solver call
-of :class:`~baselines.collocation.DirectCollocation` (Radau d = 3, Ipopt, NLP built once) on the
-closed form, median of ``--solves`` re-solves from the same initial guess; the anchor is the same
-Radau collocation written plainly with ``casadi.Opti`` (MX), timed once (``Opti.solve``).
+- Env step rate: ``ManutecR3MinEnergy-v0`` and ``ManutecR3Obstacle-v0`` against Gymnasium's
+  ``Reacher-v5`` (both MuJoCo, all three through ``gym.make``, the same wrappers), in rounds that
+  interleave the three (``benchmarks/harness.py``); each round times ``--steps`` steps of each
+  under a fixed action (resets at episode ends included), after the envs were made and reset
+  (their compiled functions built before the first round, from a fresh benchmark-local cache),
+  and the ratio ours / Reacher-v5 is taken per round. Reacher-v5 is a 2-joint arm with a numpy
+  reward; ours are 3 joints with the objective, the constraints (for Obstacle the signed
+  distances of the collision spheres to the box) and the observation in one compiled CasADi
+  function per step.
+- Dynamics for the optimisers, per point of a 300-point batch (the collocation points of N = 100,
+  d = 3; one call evaluates them all): the closed form (CasADi SX, mapped), Pinocchio's recursive
+  Newton-Euler written in SX from the ``pin.Model`` (mapped), and a CasADi ``Callback`` around
+  ``pin.aba`` with ``pin.computeABADerivatives`` as its Jacobian; values and Jacobians, in
+  interleaved rounds (each round the mean of a fixed number of calls), the ratios against the
+  closed form per round. Also the single Python calls ``pin.aba`` and
+  ``pin.computeABADerivatives``. The same points and inputs for all; the Callback is given a new
+  point on every Jacobian call (it caches its last one).
 
-    python benchmarks/manutec_r3.py [--steps 5000] [--repeats 5] [--solves 3] [--anchor-n 60]
+The OCP solve times against a plain ``casadi.Opti`` collocation are in
+``benchmarks/manutec_r3_opti.py``.
+
+Targets (issue 6): each robot env's step rate at least 0.5x ``Reacher-v5``, on the median and on
+the worst round. The dynamics costs carry no target (they say why the optimisers use the SX
+paths).
+
+    python benchmarks/manutec_r3.py [--steps 5000] [--rounds 7] [--calls 100]
 
 Needs ``mujoco`` and ``imageio`` (``gymnasium[mujoco]``: ``Reacher-v5`` imports it) and ``pin``.
 """
@@ -15,18 +33,15 @@ Needs ``mujoco`` and ``imageio`` (``gymnasium[mujoco]``: ``Reacher-v5`` imports 
 from __future__ import annotations
 
 import argparse
-import statistics
 import time
 
 import casadi as ca
 import gymnasium as gym
 import numpy as np
 import pinocchio as pin
-from env_step import steps_per_second  # benchmarks/ is the script's folder
-from manutec_r3_opti import opti_collocation  # the anchor: benchmarks/manutec_r3_opti.py
+from harness import Report, Series, interleave, ratio, use_local_cache  # benchmarks/
 
 import ocp_envs  # noqa: F401
-from baselines import manutec_r3 as mr
 from ocp_envs.plants.manutec_r3.model import acceleration_function
 from ocp_envs.plants.manutec_r3.parameters import NOMINAL
 from ocp_envs.plants.manutec_r3.pinocchio_model import (
@@ -35,134 +50,122 @@ from ocp_envs.plants.manutec_r3.pinocchio_model import (
     pinocchio_acceleration_function,
 )
 
+OURS = ("MinEnergy", "Obstacle")
+N_PTS = 300
+
+
+def steps_per_second(env: gym.Env, action: np.ndarray, steps: int) -> float:
+    """Steps per second of ``env`` under a fixed action (resets at episode ends included)."""
+    env.reset(seed=0)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        _, _, term, trunc, _ = env.step(action)
+        if term or trunc:
+            env.reset()
+    return steps / (time.perf_counter() - t0)
+
 
 def per_call(fn, n: int) -> float:
+    """Mean seconds of ``n`` calls of ``fn``."""
     t0 = time.perf_counter()
     for _ in range(n):
         fn()
     return (time.perf_counter() - t0) / n
 
 
-def solve_times(task: str, n: int, solves: int) -> tuple[float, float, float, object]:
-    """(median solve seconds, build seconds, objective, solution) of DirectCollocation."""
-    t0 = time.perf_counter()
-    pr = mr.make_problem(task, "closed", n)
-    tr = mr.transcription(pr, mr.TARGET, control="piecewise")
-    build = time.perf_counter() - t0
-    guess = (
-        None if task == "min_time" else mr.linear_guess(tr, mr.START, mr.TARGET, pr.task.horizon)
-    )
-    times, sol = [], None
-    for _ in range(solves):
-        sol = tr.solve(guess=guess)
-        times.append(sol.wall_time)
-    return statistics.median(times), build, sol.objective, sol
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=5000)
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--solves", type=int, default=3)
-    ap.add_argument("--anchor-n", type=int, default=60)
+    ap.add_argument("--steps", type=int, default=5000, help="env steps per round and env")
+    ap.add_argument("--rounds", type=int, default=7)
+    ap.add_argument("--calls", type=int, default=100, help="batch calls per round (dynamics)")
     args = ap.parse_args()
+    use_local_cache("manutec_r3")
+    rep = Report("manutec_r3")
 
     # ---- env step rate ------------------------------------------------------------------------
-    ours = {k: gym.make(f"ocp_envs/ManutecR3{k}-v0") for k in ("MinEnergy", "Obstacle")}
+    envs = {k: gym.make(f"ocp_envs/ManutecR3{k}-v0") for k in OURS}
     reacher = gym.make("Reacher-v5")
     a_ours = np.array([1.0, 2.0, -1.0])
     a_reacher = np.array([0.1, -0.1], dtype=np.float32)
-    rates: dict[str, list[float]] = {"Reacher-v5": [], "MinEnergy": [], "Obstacle": []}
-    for _ in range(args.repeats):
-        rates["Reacher-v5"].append(steps_per_second(reacher, a_reacher, args.steps))
-        for k, env in ours.items():
-            rates[k].append(steps_per_second(env, a_ours, args.steps))
-    med = statistics.median
-    for k, r in rates.items():
-        print(f"{k:<22}: {med(r):9.0f} steps/s (gym.make, median of {args.repeats})")
-    for k in ours:
-        ratio = [a / b for a, b in zip(rates[k], rates["Reacher-v5"], strict=True)]
-        print(
-            f"ratio ManutecR3{k}-v0 / Reacher-v5: median {med(ratio):.2f} "
-            f"(min {min(ratio):.2f}, max {max(ratio):.2f}; target >= 0.5)"
-        )
-
-    # ---- OCP solve times ------------------------------------------------------------------------
-    for task, target in (("min_time", 2.0), ("min_energy", 1.0)):
-        t, build, obj, sol = solve_times(task, 100, args.solves)
-        what = f"tf = {sol.tf:.6f} s" if task == "min_time" else f"J = {obj:.5f} V^2 s"
-        print(
-            f"DirectCollocation {task:<10} N = 100: solve median {t:.3f} s "
-            f"(target <= {target:g} s), "
-            f"{sol.iterations} it, build {build:.2f} s, {what}"
-        )
-    for task in ("min_time", "min_energy"):
-        r = opti_collocation(task, args.anchor_n, "closed")
-        what = f"tf = {r['tf']:.6f} s" if task == "min_time" else f"J = {r['objective']:.5f} V^2 s"
-        print(
-            f"anchor Opti collocation {task:<10} N = {args.anchor_n}: {r['seconds']:.3f} s, "
-            f"{r['iterations']} it, {what}, success {r['success']}"
-        )
-    r = opti_collocation("min_energy", 100, "pinocchio-callback")
+    methods = {"Reacher-v5": lambda: steps_per_second(reacher, a_reacher, args.steps)}
+    for k, env in envs.items():
+        methods[f"ManutecR3{k}-v0"] = lambda env=env: steps_per_second(env, a_ours, args.steps)
     print(
-        f"Opti collocation min_energy N = 100 on the Pinocchio Callback (aba + ABA derivatives, "
-        f"L-BFGS): {r['seconds']:.3f} s, {r['iterations']} it, J = {r['objective']:.5f} V^2 s"
+        f"env steps/s through gym.make, {args.rounds} interleaved rounds of {args.steps} steps",
+        flush=True,
     )
+    got = interleave(methods, args.rounds, warmup=1, unit="steps/s")
+    r_reacher = rep.add(got["Reacher-v5"], spec=".4g")
+    for k in OURS:
+        name = f"ManutecR3{k}-v0"
+        rep.add(got[name], spec=".4g")
+        r = rep.add(ratio(got[name], r_reacher, f"{name} / Reacher-v5"))
+        rep.target(f"{name} step rate at least 0.5x Reacher-v5", r, 0.5)
+    for env in (*envs.values(), reacher):
+        env.close()
 
-    # ---- dynamics evaluation: closed form vs Pinocchio, per point of a 300-point batch -------
-    # (300 = the collocation points of N = 100, d = 3; one call evaluates them all)
+    # ---- dynamics: closed form against Pinocchio, per point of a 300-point batch --------------
     rng = np.random.default_rng(0)
-    n_pts = 300
-    X = rng.uniform(-1, 1, (6, n_pts))
-    U = rng.uniform(-5, 5, (3, n_pts))
+    X = rng.uniform(-1, 1, (6, N_PTS))
+    U = rng.uniform(-5, 5, (3, N_PTS))
     xs, us = ca.SX.sym("x", 6), ca.SX.sym("u", 3)
     f_cf = acceleration_function()
     f_pin_sx = pinocchio_acceleration_function()
     batch = {}
     for name, expr in (
-        ("closed form", f_cf(xs[:3], xs[3:], us, 0.0)),
-        ("Pinocchio RNEA in SX", f_pin_sx(xs[:3], xs[3:], us)),
+        ("closed form (SX, map)", f_cf(xs[:3], xs[3:], us, 0.0)),
+        ("Pinocchio RNEA in SX (map)", f_pin_sx(xs[:3], xs[3:], us)),
     ):
         rhs = ca.vertcat(xs[3:], expr)
         jac = ca.jacobian(rhs, ca.vertcat(xs, us))
         batch[name] = (
-            ca.Function("f", [xs, us], [rhs]).map(n_pts),
-            ca.Function("j", [xs, us], [jac]).map(n_pts),
+            ca.Function("f", [xs, us], [rhs]).map(N_PTS),
+            ca.Function("j", [xs, us], [jac]).map(N_PTS),
         )
-    cb = PinocchioDynamics(n=n_pts)
+    cb = PinocchioDynamics(n=N_PTS)
     cb_jac = cb.get_jacobian("jac_pin", ["i0", "i1", "out_o0"], ["jac_o0_i0", "jac_o0_i1"], {})
-    model = build_pinocchio_model(NOMINAL)
-    data = model.createData()
-    fc = np.asarray(NOMINAL.Fc)
-    q, v, u = X[:3, 0], X[3:, 0], U[:, 0]
-    Y = np.zeros((6, n_pts))
+    Y = np.zeros((6, N_PTS))
 
     def fresh_jac():  # a new point each call (the Callback caches the last Jacobian)
         X[0, 0] += 1e-12
         return cb_jac(X, U, Y)
 
-    rows = [
-        ("value: closed form (SX, map)", per_call(lambda: batch["closed form"][0](X, U), 200)),
-        (
-            "value: Pinocchio RNEA in SX (map)",
-            per_call(lambda: batch["Pinocchio RNEA in SX"][0](X, U), 200),
-        ),
-        ("value: Pinocchio Callback (pin.aba)", per_call(lambda: cb(X, U), 200)),
-        ("Jacobian: closed form (SX, map)", per_call(lambda: batch["closed form"][1](X, U), 100)),
-        (
-            "Jacobian: Pinocchio RNEA in SX (map)",
-            per_call(lambda: batch["Pinocchio RNEA in SX"][1](X, U), 100),
-        ),
-        ("Jacobian: Callback (computeABADerivatives)", per_call(fresh_jac, 50)),
-    ]
-    for name, sec in rows:
-        print(f"{name:<44}: {sec / n_pts * 1e6:8.2f} us per point ({n_pts}-point batch)")
-    t_aba = per_call(lambda: pin.aba(model, data, q, v, fc * u), 20000)
-    t_der = per_call(lambda: pin.computeABADerivatives(model, data, q, v, fc * u), 20000)
-    print(
-        f"single Python calls: pin.aba {t_aba * 1e6:.2f} us, "
-        f"pin.computeABADerivatives {t_der * 1e6:.2f} us"
+    n = args.calls
+    calls = {}
+    for name, (fv, fj) in batch.items():
+        calls[f"value: {name}"] = lambda f=fv: per_call(lambda: f(X, U), 2 * n) / N_PTS
+        calls[f"Jacobian: {name}"] = lambda f=fj: per_call(lambda: f(X, U), n) / N_PTS
+    calls["value: Pinocchio Callback (pin.aba)"] = lambda: per_call(lambda: cb(X, U), 2 * n) / N_PTS
+    calls["Jacobian: Pinocchio Callback (computeABADerivatives)"] = lambda: (
+        per_call(fresh_jac, max(1, n // 2)) / N_PTS
     )
+    print(f"dynamics per point of a {N_PTS}-point batch, {args.rounds} interleaved rounds")
+    dyn = interleave(calls, args.rounds, warmup=1)
+    for name, s in dyn.items():
+        rep.add(Series(f"{name}, per point", [t * 1e6 for t in s.values], "us"))
+    for what in ("value", "Jacobian"):
+        base = dyn[f"{what}: closed form (SX, map)"]
+        for name in dyn:
+            if name.startswith(f"{what}:") and "closed form" not in name:
+                rep.add(ratio(dyn[name], base, f"{name} / closed form"))
+
+    model = build_pinocchio_model(NOMINAL)
+    data = model.createData()
+    fc = np.asarray(NOMINAL.Fc)
+    q, v, u = X[:3, 0], X[3:, 0], U[:, 0]
+    single = interleave(
+        {
+            "pin.aba": lambda: per_call(lambda: pin.aba(model, data, q, v, fc * u), 200 * n),
+            "pin.computeABADerivatives": lambda: per_call(
+                lambda: pin.computeABADerivatives(model, data, q, v, fc * u), 200 * n
+            ),
+        },
+        args.rounds,
+        warmup=1,
+    )
+    for name, s in single.items():
+        rep.add(Series(f"single Python call: {name}", [t * 1e6 for t in s.values], "us"))
+    rep.emit()
 
 
 if __name__ == "__main__":

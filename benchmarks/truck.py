@@ -1,73 +1,121 @@
-"""TruckRideComfort-v0: its step rate against ``Pendulum-v1`` and the time of its certified
-optimum, in one run.
+"""Truck ride comfort: env step rate against Pendulum-v1, and the time of one episode's optimum
 
-- Step rate: rounds that interleave the two envs (both through ``gym.make``, the same
-  wrappers); each round times ``--steps`` steps of each (resets at episode ends included) and
-  gives one ratio; the median and range over ``--rounds`` rounds are reported.
+- Step rate: ``TruckRideComfort-v0`` against ``Pendulum-v1``, both through ``gym.make`` (the
+  same wrappers), in rounds that interleave the two (``benchmarks/harness.py``); each round
+  times ``--steps`` steps of each under a zero / fixed action (resets at episode ends included),
+  and the ratio truck / pendulum is taken per round. Both envs are made before the first round
+  (the truck's step compiled to C then, from a fresh benchmark-local cache) and warmed up by one
+  untimed round.
 - The optimum of one episode (``baselines.certified.episode_optima``: multiple shooting on the
-  env's own map, the episode's own road), for each ``--durations`` value, build included, from a
-  fresh compile cache.
+  env's own map, the episode's own road, seed 1000 of the default road, the env at
+  ``--substeps`` RK4 substeps) for each ``--durations`` value, timed from nothing: the env made,
+  the NLP built and compiled, solved and the optimum replayed in the env, each time from an
+  emptied benchmark-local cache (nothing built before is reused). The durations are interleaved
+  over ``--optimum-rounds`` rounds; a round costs minutes (the 5 s episode alone takes the
+  better part of it: a tiny optimum is solved a second time with Ipopt's objective scaled), so
+  the default is one round, its median and worst round the same value (``make bench`` runs the
+  script twice). There is no anchor for this solve: the target is an absolute time.
 
-    python benchmarks/truck.py [--steps 5000] [--rounds 7] [--durations 0.5,1,2] [--substeps 1]
+Targets (issue 13): the step rate at least 0.5x ``Pendulum-v1`` (per-round ratio), and the
+ride-comfort optimum of a 5 s episode in under 30 s (build included), each on the median and on
+the worst round.
+
+    python benchmarks/truck.py [--steps 5000] [--rounds 7] [--durations 1,5] [--optimum-rounds 1]
+        [--substeps 1]
 """
 
 from __future__ import annotations
 
 import argparse
-import os
-import statistics
-import tempfile
+import shutil
 import time
 
 import gymnasium as gym
 import numpy as np
-from env_step import steps_per_second  # benchmarks/ is the script's folder
+from harness import Report, Series, interleave, ratio, use_local_cache  # benchmarks/
 
 import ocp_envs  # noqa: F401
 
 ENV = "ocp_envs/TruckRideComfort-v0"
+SEED = 1000
+
+
+def steps_per_second(env: gym.Env, action: np.ndarray, steps: int) -> float:
+    """Steps per second of ``env`` under a fixed action (resets at episode ends included)."""
+    env.reset(seed=0)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        _, _, term, trunc, _ = env.step(action)
+        if term or trunc:
+            env.reset()
+    return steps / (time.perf_counter() - t0)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=5000)
-    ap.add_argument("--rounds", type=int, default=7)
-    ap.add_argument("--durations", default="0.5,1,2")
+    ap.add_argument("--steps", type=int, default=5000, help="env steps per round and env")
+    ap.add_argument("--rounds", type=int, default=7, help="rounds of the step rate")
+    ap.add_argument("--durations", default="1,5", help="episode lengths [s] of the optima")
+    ap.add_argument("--optimum-rounds", type=int, default=1, help="rounds of the optima")
     ap.add_argument(
         "--substeps", type=int, default=1, help="RK4 substeps of the env whose optimum is solved"
     )
     args = ap.parse_args()
+    cache = use_local_cache("truck")
+    rep = Report("truck")
 
     truck, pend = gym.make(ENV), gym.make("Pendulum-v1")
     a_truck = np.zeros(truck.action_space.shape)
     a_pend = np.array([0.5], dtype=np.float32)
-    r_truck, r_pend, ratios = [], [], []
-    for _ in range(args.rounds):
-        p = steps_per_second(pend, a_pend, args.steps)
-        t = steps_per_second(truck, a_truck, args.steps)
-        r_pend.append(p)
-        r_truck.append(t)
-        ratios.append(t / p)
-    med = statistics.median
-    print(f"Pendulum-v1 (gym.make)        : {med(r_pend):10.0f} steps/s")
-    print(f"TruckRideComfort-v0 (gym.make): {med(r_truck):10.0f} steps/s")
-    print(
-        f"ratio Truck / Pendulum: median {med(ratios):.2f} (min {min(ratios):.2f}, max "
-        f"{max(ratios):.2f}; {args.rounds} interleaved rounds of {args.steps} steps)"
+    print(f"step rate: {args.rounds} interleaved rounds of {args.steps} steps", flush=True)
+    got = interleave(
+        {
+            "Pendulum-v1": lambda: steps_per_second(pend, a_pend, args.steps),
+            "TruckRideComfort-v0": lambda: steps_per_second(truck, a_truck, args.steps),
+        },
+        args.rounds,
+        warmup=1,
+        unit="steps/s",
     )
+    rp = rep.add(got["Pendulum-v1"], spec=".4g")
+    rt = rep.add(got["TruckRideComfort-v0"], spec=".4g")
+    r = rep.add(ratio(rt, rp, "TruckRideComfort-v0 / Pendulum-v1"))
+    rep.target("TruckRideComfort-v0 step rate at least 0.5x Pendulum-v1", r, 0.5)
+    truck.close()
+    pend.close()
 
     from baselines.certified import episode_optima
 
-    os.environ["OCP_ENVS_CACHE"] = tempfile.mkdtemp()
-    for d in (float(x) for x in args.durations.split(",")):
-        t0 = time.perf_counter()
-        ref = episode_optima(ENV, {"duration": d, "substeps": args.substeps}, [1000])[1000]
-        dt = time.perf_counter() - t0
-        print(
-            f"optimum of one {d:g} s episode (seed 1000, default road, {args.substeps} RK4 "
-            f"substeps): {dt:.1f} s, "
-            f"J* = {ref.objective:.3e}, success {ref.success} ({ref.message.split(';')[0]})"
+    last: dict[float, object] = {}
+
+    def optimum(d: float) -> None:
+        shutil.rmtree(cache, ignore_errors=True)  # from nothing: no compiled or solved result
+        cache.mkdir(parents=True, exist_ok=True)
+        last[d] = episode_optima(ENV, {"duration": d, "substeps": args.substeps}, [SEED])[SEED]
+
+    durations = [float(x) for x in args.durations.split(",") if x]
+    print(
+        f"optima: {args.optimum_rounds} interleaved rounds, seed {SEED}, {args.substeps} RK4 "
+        f"substeps, fresh cache each",
+        flush=True,
+    )
+    got = interleave(
+        {f"{d:g} s": (lambda d=d: optimum(d)) for d in durations},
+        args.optimum_rounds,
+        warmup=0,
+    )
+    for d in durations:
+        s = rep.add(
+            Series(f"optimum of one {d:g} s episode (build included)", got[f"{d:g} s"].values)
         )
+        ref = last[d]
+        rep.note(
+            f"{d:g} s episode, seed {SEED}: J* = {ref.objective:.3e}, success {ref.success} "
+            f"({ref.message.split(';')[0]})"
+        )
+        if d == 5.0:
+            rep.target("optimum of a 5 s episode in under 30 s (build included)", s, 30.0, "<=")
+    rep.emit()
 
 
 if __name__ == "__main__":
