@@ -54,9 +54,7 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff format --check .
 
 bench: $(STAMP)
-	for b in env_step harness_overhead ekf_step ocp_solve nmpc_step rl_throughput \
-		hydraulic_rig manutec_r3 truck identification solve_all; do \
-		$(PY) benchmarks/$$b.py || exit 1; done
+	$(PY) benchmarks/make_bench.py $(if $(ONLY),--only $(ONLY))
 
 clean:
 	rm -rf $(VENV) *.egg-info .pytest_cache .ruff_cache

@@ -43,11 +43,17 @@ def make_transcription(
     solver: str,
     options: Mapping[str, Any] | None = None,
     solver_options: Mapping[str, Any] | None = None,
+    tol: float = 1e-10,
 ) -> Transcription:
-    """A transcription of ``problem`` by name (``shooting``, ``collocation`` or ``cmsc``)."""
+    """A transcription of ``problem`` by name (``shooting``, ``collocation`` or ``cmsc``),
+    solved to ``tol`` (it sets the solver's own tolerance options when the NLP is built)."""
     kw: dict[str, Any] = dict(options or {})
     kw.update(
-        n_intervals=n_intervals, horizon=horizon, solver=solver, solver_options=solver_options
+        n_intervals=n_intervals,
+        horizon=horizon,
+        solver=solver,
+        solver_options=solver_options,
+        tol=tol,
     )
     if method == "shooting":
         from baselines.shooting import MultipleShooting
@@ -83,6 +89,8 @@ class NMPC:
         use_estimated_parameters: take the estimator's ``parameters`` (augmented ones) into the
             prediction model at every step.
         parameters: prediction-model parameter values (mapping of overrides), default nominal.
+        tol: the tolerance every NLP of the controller is solved to (the solver's own options,
+            set when each NLP is built; the converged first solve of ``rti`` too).
     """
 
     name = "nmpc"
@@ -207,9 +215,8 @@ class NMPC:
             if rti:
                 opts = {"max_iter": 1, **opts}
             cache[n] = make_transcription(
-                self.problem, self.method, n, n * self.dt, solver, self.options, opts
+                self.problem, self.method, n, n * self.dt, solver, self.options, opts, self.tol
             )
-            cache[n].tol = self.tol
         return cache[n]
 
     def _signals(self, tr: Transcription) -> tuple[np.ndarray, np.ndarray] | None:

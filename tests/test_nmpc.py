@@ -117,3 +117,18 @@ def test_bad_arguments():
     run_episode(env, ctrl, seed=0)
     with pytest.raises(RuntimeError, match="reset"):
         ctrl.predict(np.array([0.1, 0.5, 1.0]))
+
+
+def test_the_tolerance_reaches_the_solver():
+    """``NMPC(tol=...)`` is the tolerance its NLPs are solved to: a loose one stops Ipopt in
+    fewer iterations, at an objective within that tolerance of the tight one."""
+    pr = gym.make(ID).unwrapped.problem
+    sols = {}
+    for tol in (1e-10, 1e-3):
+        ctrl = NMPC(pr, tol=tol)
+        tr = ctrl.transcription(pr.task.n_steps)
+        assert tr.tol == tol
+        sols[tol] = tr.solve(pr.x0)
+    tight, loose = sols[1e-10], sols[1e-3]
+    assert loose.iterations < tight.iterations
+    assert loose.objective == pytest.approx(tight.objective, abs=1e-3)
