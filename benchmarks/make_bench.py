@@ -134,12 +134,16 @@ def run_one(name: str, args: tuple[str, ...], runs: int) -> dict[str, Any]:
     return {"name": name, "args": args, "runs": out}
 
 
-def _range(s: dict[str, Any]) -> str:
-    return f"{s['median']:.3g} ({s['min']:.3g}-{s['max']:.3g})"
+def _range(s: dict[str, Any], unit: bool = False) -> str:
+    u = f" {s['unit']}" if unit and s.get("unit") else ""
+    return f"{s['median']:.3g} ({s['min']:.3g}-{s['max']:.3g}){u}"
 
 
-def _overlap(a: dict[str, Any], b: dict[str, Any]) -> bool:
-    return a["min"] <= b["max"] and b["min"] <= a["max"]
+def _overlap(a: dict[str, Any], b: dict[str, Any]) -> str:
+    """Whether two runs' ranges over rounds overlap ("-" when each run had one round)."""
+    if len(a["values"]) == 1 and len(b["values"]) == 1:
+        return "- (1 round)"
+    return "yes" if a["min"] <= b["max"] and b["min"] <= a["max"] else "**no**"
 
 
 def section(result: dict[str, Any]) -> str:
@@ -163,12 +167,12 @@ def section(result: dict[str, Any]) -> str:
             same = [r["targets"][j] for r in ok if len(r["targets"]) > j]
             cells = [
                 f"{t['claim']} ({t['series']['name']} {t['sense']} {t['threshold']:g})",
-                *(_range(u["series"]) for u in same),
+                *(_range(u["series"], unit=True) for u in same),
                 " / ".join("yes" if u["median_met"] else "**no**" for u in same),
                 " / ".join("yes" if u["worst_met"] else "**no**" for u in same),
             ]
             if len(same) > 1:
-                cells.append("yes" if _overlap(same[0]["series"], same[1]["series"]) else "**no**")
+                cells.append(_overlap(same[0]["series"], same[1]["series"]))
             lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
     if ok:
