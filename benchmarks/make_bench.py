@@ -79,20 +79,24 @@ def _docstring(name: str) -> tuple[str, str]:
     return title.strip().rstrip("."), rest.strip()
 
 
-def _git_revision() -> str:
+def _git_revision(out: Path = OUT) -> str:
+    """HEAD, with ``-dirty`` when a tracked file other than the report ``out`` (which this
+    script itself rewrites after every benchmark) differs from it."""
     try:
         rev = subprocess.run(
             ["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True
         ).stdout.strip()
-        dirty = subprocess.run(
+        changed = subprocess.run(
             ["git", "status", "--porcelain", "--untracked-files=no"],
             cwd=ROOT,
             capture_output=True,
             text=True,
             check=True,
-        ).stdout.strip()
+        ).stdout.splitlines()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
+    own = out.resolve().relative_to(ROOT).as_posix() if out.resolve().is_relative_to(ROOT) else ""
+    dirty = [line for line in changed if line[3:].strip() != own]
     return rev + ("-dirty" if dirty else "")
 
 
