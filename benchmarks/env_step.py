@@ -37,22 +37,11 @@ import time
 
 import gymnasium as gym
 import numpy as np
-from harness import Report, Series, interleave, ratio, use_local_cache
+from harness import Report, Series, interleave, ratio, steps_per_second, use_local_cache
 
 import ocp_envs  # noqa: F401
 from ocp_envs.core.env import OCPEnv
 from ocp_envs.core.simulator import RK4Simulator
-
-
-def steps_per_second(env: gym.Env, action: np.ndarray, steps: int) -> float:
-    """Env steps per second of ``steps`` steps under ``action``, episode-end resets included."""
-    env.reset(seed=0)
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        _, _, term, trunc, _ = env.step(action)
-        if term or trunc:
-            env.reset()
-    return steps / (time.perf_counter() - t0)
 
 
 def call_time(fn, args, n: int) -> float:

@@ -98,6 +98,18 @@ class Series:
         }
 
 
+def steps_per_second(env: Any, action: Any, steps: int) -> float:
+    """Env steps per second of ``env`` over ``steps`` steps under a fixed ``action``, the resets
+    at episode ends included (the env is reset with seed 0 first, untimed)."""
+    env.reset(seed=0)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        _, _, term, trunc, _ = env.step(action)
+        if term or trunc:
+            env.reset()
+    return steps / (time.perf_counter() - t0)
+
+
 def _orders(names: Sequence[str], rounds: int) -> list[list[str]]:
     """The call order of every round: rotated by one each round pair, reversed every other
     round (ABC, CBA, BCA, ACB, CAB, BAC for three methods)."""

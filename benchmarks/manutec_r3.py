@@ -39,7 +39,14 @@ import casadi as ca
 import gymnasium as gym
 import numpy as np
 import pinocchio as pin
-from harness import Report, Series, interleave, ratio, use_local_cache  # benchmarks/
+from harness import (  # benchmarks/
+    Report,
+    Series,
+    interleave,
+    ratio,
+    steps_per_second,
+    use_local_cache,
+)
 
 import ocp_envs  # noqa: F401
 from ocp_envs.plants.manutec_r3.model import acceleration_function
@@ -52,17 +59,6 @@ from ocp_envs.plants.manutec_r3.pinocchio_model import (
 
 OURS = ("MinEnergy", "Obstacle")
 N_PTS = 300
-
-
-def steps_per_second(env: gym.Env, action: np.ndarray, steps: int) -> float:
-    """Steps per second of ``env`` under a fixed action (resets at episode ends included)."""
-    env.reset(seed=0)
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        _, _, term, trunc, _ = env.step(action)
-        if term or trunc:
-            env.reset()
-    return steps / (time.perf_counter() - t0)
 
 
 def per_call(fn, n: int) -> float:

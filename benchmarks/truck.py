@@ -28,27 +28,22 @@ from __future__ import annotations
 
 import argparse
 import shutil
-import time
 
 import gymnasium as gym
 import numpy as np
-from harness import Report, Series, interleave, ratio, use_local_cache  # benchmarks/
+from harness import (  # benchmarks/
+    Report,
+    Series,
+    interleave,
+    ratio,
+    steps_per_second,
+    use_local_cache,
+)
 
 import ocp_envs  # noqa: F401
 
 ENV = "ocp_envs/TruckRideComfort-v0"
 SEED = 1000
-
-
-def steps_per_second(env: gym.Env, action: np.ndarray, steps: int) -> float:
-    """Steps per second of ``env`` under a fixed action (resets at episode ends included)."""
-    env.reset(seed=0)
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        _, _, term, trunc, _ = env.step(action)
-        if term or trunc:
-            env.reset()
-    return steps / (time.perf_counter() - t0)
 
 
 def main() -> None:
