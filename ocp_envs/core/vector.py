@@ -10,8 +10,9 @@ Randomness is the single env's: one single env does every ``reset`` (the paramet
 perturbation, the initial state, the signals such as a road or a record), with each copy's own
 generator swapped in, and each copy keeps its episode's measurement-noise stream, so that
 copy ``i`` of a vector env reset with seed ``s`` reproduces
-``gym.make(env_id).reset(seed=s + i)`` and its steps, bit for bit on the same backend
-(observations, rewards, terminations, ``info["objective"]``; the tests compare them).
+``gym.make(env_id).reset(seed=s + i)`` and its steps (observations, rewards, terminations,
+``info["objective"]``; the tests compare them): bit for bit on the CasADi map, to rounding
+(1e-12 relative) where ``mujoco.rollout`` steps the copies instead of ``mj_step``.
 Gymnasium 1.x semantics: ``autoreset_mode`` ``"NextStep"`` (default: the step after an
 episode's end resets that copy, ignores its action and returns its reset observation with
 reward 0) or ``"SameStep"`` (reset at once; the last observation and info are in
