@@ -136,6 +136,7 @@ class OCPVectorEnv(VectorEnv):
         m = pr.model
         self._W = np.zeros((n, self._n + 1, m.nw))
         self._R = np.zeros((n, self._n + 1, pr.nr))
+        self._signals = m.nw + pr.nr > 0  # disturbances or references to move along the grid
         self._k = np.zeros(n, dtype=np.int64)
         self._J = np.zeros(n)
         self._V = np.zeros(n)
@@ -284,8 +285,9 @@ class OCPVectorEnv(VectorEnv):
         n, rows = self._n, self._rows
         k1 = np.minimum(self._k + 1, n)
         self._t[:, 0] = np.where(k1 < n, self._horizon * k1 / n, self._horizon)
-        self._w1[:] = self._W[rows, k1]
-        self._r1[:] = self._R[rows, k1]
+        if self._signals:
+            self._w1[:] = self._W[rows, k1]
+            self._r1[:] = self._R[rows, k1]
         if self._noisy:
             e = self._env
             for i in np.flatnonzero(active):
@@ -303,8 +305,9 @@ class OCPVectorEnv(VectorEnv):
                 f"state {self._x[i].tolist()} with control {self._u[i].tolist()}"
             )
         self._x[:] = self._xn
-        self._w0[:] = self._w1
-        self._r0[:] = self._r1
+        if self._signals:
+            self._w0[:] = self._w1
+            self._r0[:] = self._r1
         self._k[:] = k1
         d = self._dj[:, 0]
         self._J += d
