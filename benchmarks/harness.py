@@ -110,6 +110,18 @@ def steps_per_second(env: Any, action: Any, steps: int) -> float:
     return steps / (time.perf_counter() - t0)
 
 
+class CallCount:
+    """How many times each method was called before (0 at its first call): the seed of a
+    method's next call when each round must train or draw afresh."""
+
+    def __init__(self) -> None:
+        self.n: dict[str, int] = {}
+
+    def __call__(self, name: str) -> int:
+        self.n[name] = self.n.get(name, -1) + 1
+        return self.n[name]
+
+
 def _orders(names: Sequence[str], rounds: int) -> list[list[str]]:
     """The call order of every round: rotated by one each round pair, reversed every other
     round (ABC, CBA, BCA, ACB, CAB, BAC for three methods)."""

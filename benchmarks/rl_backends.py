@@ -52,7 +52,7 @@ import tempfile
 import time
 
 import gymnasium as gym
-from harness import Report, Series, interleave, ratio, use_local_cache
+from harness import CallCount, Report, Series, interleave, ratio, use_local_cache
 from stable_baselines3.common.callbacks import BaseCallback
 
 import ocp_envs  # noqa: F401
@@ -108,17 +108,6 @@ def train_rates(backend: str, algo: str, env_id: str, steps: int, seed: int) -> 
     return whole, (model.num_timesteps - nm) / (t1 - tm)
 
 
-class Calls:
-    """Each method's call count: the seed of its next call (0 in the first round)."""
-
-    def __init__(self) -> None:
-        self.n: dict[str, int] = {}
-
-    def __call__(self, name: str) -> int:
-        self.n[name] = self.n.get(name, -1) + 1
-        return self.n[name]
-
-
 def compare(
     rep: Report, backends: tuple[str, ...], algo: str, env_id: str, steps: int, rounds: int
 ) -> None:
@@ -126,7 +115,7 @@ def compare(
     warm = LEARNING_STARTS + 100 if algo in ("sac", "td3") else PPO_N_STEPS
     for b in backends:  # untimed warm-up, the same for both
         train_rates(b, algo, env_id, warm, 0)
-    seeds = Calls()
+    seeds = CallCount()
     half: dict[str, list[float]] = {b: [] for b in backends}
 
     def call(b: str) -> float:
@@ -166,7 +155,7 @@ def to_plateau(
     scale = suite_for(env_id).score_scale
     anchors = {"j_star": j_star, "j_random": j_rand, "scale": scale}
     env = gym.make(env_id)
-    calls = Calls()
+    calls = CallCount()
     rows: dict[str, list[tuple[int, float, str]]] = {b: [] for b in backends}
 
     def call(backend: str) -> float:

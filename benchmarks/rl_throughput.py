@@ -40,7 +40,7 @@ from pathlib import Path
 
 import gymnasium as gym
 import torch
-from harness import Report, Series, interleave, ratio, use_local_cache
+from harness import CallCount, Report, Series, interleave, ratio, use_local_cache
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecNormalize
@@ -122,17 +122,6 @@ def breakdown(label: str, env_step: str, run) -> None:
     )
 
 
-class Seeds:
-    """The seed of a method's next call: its call count (the round, after the warm-up)."""
-
-    def __init__(self) -> None:
-        self.n: dict[str, int] = {}
-
-    def __call__(self, name: str) -> int:
-        self.n[name] = self.n.get(name, -1) + 1
-        return self.n[name]
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=8192, help="env steps per training run")
@@ -144,7 +133,7 @@ def main() -> None:
     torch.set_num_threads(1)  # the anchor as train() runs torch
     has_sbx = importlib.util.find_spec("sbx") is not None
 
-    seeds = Seeds()
+    seeds = CallCount()
     methods = {
         "anchor": lambda: anchor(args.steps, seeds("anchor")),
         "ours": lambda: ours(args.steps, seeds("ours"), tensorboard=False),
