@@ -5,8 +5,9 @@ ones below, plus a plant's own controllers (:func:`plant_entry`, in the plant's 
 
 An entry is built per (env, training seed) inside a job. Learned entries (``ppo``, ``sac``,
 ``td3``) train first, with the budget of the sweep (``quick`` or ``full``, from the YAML
-hyperparameter files of :mod:`baselines.rl`), on three training seeds; the others are built
-once (training seed 0).
+hyperparameter files of :mod:`baselines.rl`), on as many training seeds as their suite gives
+that budget (``Suite.full_rl_seeds``, ``Suite.quick_rl_seeds``); the others are built once
+(training seed 0).
 
 | entry | kind | what |
 |---|---|---|
@@ -32,8 +33,6 @@ import gymnasium as gym
 import numpy as np
 
 from baselines.rl.algorithms import ALGOS
-
-RL_SEEDS = (0, 1, 2)
 
 
 @dataclass
@@ -68,7 +67,7 @@ class Entry:
     name: str
     kind: str  # reference | controller | learned | floor
     build: Callable[[EntryContext], BuiltEntry]
-    seeds: tuple[int, ...] = (0,)
+    seeds: tuple[int, ...] = (0,)  # its training seeds (a learned entry's: its suite's)
     description: str = ""
 
 
@@ -217,7 +216,7 @@ GENERIC: dict[str, Entry] = {
         Entry("nmpc", "controller", _nmpc),
         Entry("nmpc-ekf", "controller", _nmpc_ekf),
         Entry("cmsc-open-loop", "reference", _cmsc_open_loop),
-        *(Entry(a, "learned", _learned(a), RL_SEEDS) for a in ALGOS),
+        *(Entry(a, "learned", _learned(a)) for a in ALGOS),  # seeds: the suite's
         Entry("constant", "floor", _constant),
         Entry("zero", "floor", _zero),
         Entry("random", "floor", _random),

@@ -1,5 +1,11 @@
 """The sweep: (entry x env x training seed) jobs, run on a local process pool or on Ray.
 
+Each env is planned first: its references on both splits (the suite's optimum of every
+evaluation episode) and the random floor, written to the store before any of its jobs runs. On
+the local pool the planning of each env is itself a task on the workers, so that one env's
+reference solves run beside another env's jobs; the long jobs (learned, then controllers)
+start first.
+
 Each job builds its entry (training it if learned), evaluates it on the env's fixed evaluation
 seeds (the ``nominal`` split) and on the perturbed-parameter ``robust`` split where the env has
 one, and returns its rows; the parent process writes each finished job to the results store in
@@ -150,89 +156,110 @@ def run_job(spec: JobSpec) -> dict[str, Any]:
     return {"job": job, "episodes": rows, "curve": built.curve, "trajectory": trajectory}
 
 
-def plan(
-    env_ids: Sequence[str],
-    entries: Sequence[str] | None,
-    budget: str,
-    seeds: Sequence[int],
-    store: ResultsStore,
-    work_dir: Path,
-    log: Callable[[str], None] = print,
-    done: set[str] | frozenset[str] = frozenset(),
-) -> list[JobSpec]:
-    """References (into the store) and the job list: for each env, the entries of its suite
-    (:mod:`leaderboards.suites`), or those of ``entries`` that belong to it. An env whose jobs
-    are all in ``done`` (a resumed, finished sweep) is skipped without recomputing its
-    references."""
+@dataclass(frozen=True)
+class EnvPlan:
+    """One env's part of a sweep, as plain data: its reference record for the store and its
+    jobs. Computing it (the references, the random floor) is the costly part of planning; it
+    runs on the sweep's workers, beside other envs' jobs (:func:`plan_env`)."""
+
+    env_id: str
+    j_star: float  # mean J* over the nominal evaluation seeds
+    details: dict[str, Any]  # the reference record's details (leaderboards.store)
+    specs: tuple[JobSpec, ...]
+
+    @property
+    def message(self) -> str:
+        return f"{self.env_id}: J* = {self.j_star:.10g} ({self.details['suite']})"
+
+
+def _names(
+    env_id: str, entries: Sequence[str] | None, log: Callable[[str], None] = print
+) -> list[str]:
+    """The entries of ``env_id``'s suite that the sweep runs (all, or those of ``entries``)."""
     from leaderboards.suites import suite_for
 
-    specs = []
-    for env_id in env_ids:
-        suite = suite_for(env_id)
-        kwargs = suite.kwargs(env_id)
-        own = suite.entry_map()
-        names = list(own) if entries is None else [n for n in entries if n in own]
-        skipped = [] if entries is None else [n for n in entries if n not in own]
-        if skipped:
-            log(f"{env_id}: entries {skipped} do not apply (suite {suite.name!r}); skipped")
-        keys = [
-            job_key(env_id, n, budget, s) for n in names for s in suite.seeds_of(own[n], budget)
-        ]
-        if not names or all(k in done for k in keys):
-            continue
-        nominal, summary = suite.references(env_id, kwargs, seeds)
-        robust_own = suite.robust(env_id)
-        robust_kwargs = {**kwargs, **robust_own} if robust_own else None
-        robust: dict = {}
-        if robust_kwargs:
-            robust, robust_summary = suite.references(env_id, robust_kwargs, seeds)
-            summary = {**summary, "robust_status": robust_summary.get("status", "")}
-        j_nominal = {s: r.objective for s, r in nominal.items()}
-        j_robust = {s: r.objective for s, r in robust.items()}
-        store.write_reference(
-            env_id,
-            float(np.mean(list(j_nominal.values()))),
-            {
-                **summary,
-                "suite": suite.name,
-                "env_kwargs": kwargs,
-                "nominal": j_nominal,
-                "robust": j_robust,
-                "robust_kwargs": robust_own,
-            },
-        )
-        log(f"{env_id}: J* = {np.mean(list(j_nominal.values())):.10g} ({suite.name})")
-        controls = {
-            "nominal": {s: tuple(map(tuple, r.controls)) for s, r in nominal.items()},
-            "robust": {s: tuple(map(tuple, r.controls)) for s, r in robust.items()},
+    own = suite_for(env_id).entry_map()
+    if entries is None:
+        return list(own)
+    skipped = [n for n in entries if n not in own]
+    if skipped:
+        log(f"{env_id}: entries {skipped} do not apply (suite {suite_for(env_id).name!r}); skipped")
+    return [n for n in entries if n in own]
+
+
+def env_job_keys(env_id: str, names: Sequence[str], budget: str) -> list[str]:
+    """The keys of ``env_id``'s jobs for entries ``names`` at ``budget``."""
+    from leaderboards.suites import suite_for
+
+    suite = suite_for(env_id)
+    own = suite.entry_map()
+    return [job_key(env_id, n, budget, s) for n in names for s in suite.seeds_of(own[n], budget)]
+
+
+def plan_env(
+    env_id: str, names: Sequence[str], budget: str, seeds: Sequence[int], work_dir: str | Path
+) -> EnvPlan:
+    """References and jobs of one env: its suite's (:mod:`leaderboards.suites`) references on
+    both splits, the random floor if a learned entry needs it, one job per entry and training
+    seed. Pure computation (no store, no log): it may run in a worker."""
+    from leaderboards.suites import suite_for
+
+    suite = suite_for(env_id)
+    kwargs = suite.kwargs(env_id)
+    own = suite.entry_map()
+    nominal, summary = suite.references(env_id, kwargs, seeds)
+    robust_own = suite.robust(env_id)
+    robust_kwargs = {**kwargs, **robust_own} if robust_own else None
+    robust: dict = {}
+    if robust_kwargs:
+        robust, robust_summary = suite.references(env_id, robust_kwargs, seeds)
+        summary = {**summary, "robust_status": robust_summary.get("status", "")}
+    j_nominal = {s: r.objective for s, r in nominal.items()}
+    j_robust = {s: r.objective for s, r in robust.items()}
+    j_star = float(np.mean(list(j_nominal.values())))
+    details = {
+        **summary,
+        "suite": suite.name,
+        "env_kwargs": kwargs,
+        "nominal": j_nominal,
+        "robust": j_robust,
+        "robust_kwargs": robust_own,
+    }
+    controls = {
+        "nominal": {s: tuple(map(tuple, r.controls)) for s, r in nominal.items()},
+        "robust": {s: tuple(map(tuple, r.controls)) for s, r in robust.items()},
+    }
+    anchors = None
+    if any(own[n].kind == "learned" for n in names):
+        anchors = {
+            "j_star": j_star,
+            "j_random": random_floor(env_id, kwargs, seeds),
+            "scale": suite.score_scale,
         }
-        anchors = None
-        if any(own[n].kind == "learned" for n in names):
-            anchors = {
-                "j_star": float(np.mean(list(j_nominal.values()))),
-                "j_random": random_floor(env_id, kwargs, seeds),
-                "scale": suite.score_scale,
-            }
-        for name in names:
-            entry = own[name]
-            for s in suite.seeds_of(entry, budget):
-                specs.append(
-                    JobSpec(
-                        name,
-                        env_id,
-                        s,
-                        budget,
-                        tuple(int(x) for x in seeds),
-                        robust_kwargs,
-                        controls if name == "certified-optimum" else {},
-                        j_nominal,
-                        j_robust,
-                        str(work_dir),
-                        kwargs,
-                        anchors if entry.kind == "learned" else None,
-                    )
-                )
-    return specs
+    specs = [
+        JobSpec(
+            name,
+            env_id,
+            s,
+            budget,
+            tuple(int(x) for x in seeds),
+            robust_kwargs,
+            controls if name == "certified-optimum" else {},
+            j_nominal,
+            j_robust,
+            str(work_dir),
+            kwargs,
+            anchors if own[name].kind == "learned" else None,
+        )
+        for name in names
+        for s in suite.seeds_of(own[name], budget)
+    ]
+    return EnvPlan(env_id, j_star, details, tuple(specs))
+
+
+def _record(store: ResultsStore, p: EnvPlan, log: Callable[[str], None]) -> None:
+    store.write_reference(p.env_id, p.j_star, p.details)
+    log(p.message)
 
 
 def random_floor(env_id: str, env_kwargs: dict[str, Any], seeds: Sequence[int]) -> float:
@@ -286,14 +313,16 @@ def run_sweep(
     # checked against (and recorded in) the store before anything is computed
     done = store.claim_sweep(sweep_args(env_ids, entries, budget, seeds), resume)
     work = Path(work_dir).resolve()
-    specs = [
-        s
-        for s in plan(
-            env_ids, list(entries) if entries else None, budget, seeds, store, work, log, done
-        )
-        if s.key not in done
-    ]
-    log(f"{len(specs)} jobs to run ({len(done)} already done) on {backend} with {workers} workers")
+    chosen = list(entries) if entries else None
+    todo: list[tuple[str, list[str]]] = []  # the envs to plan, each with its entries
+    n_jobs = 0
+    for env_id in env_ids:
+        names = _names(env_id, chosen, log)
+        left = [k for k in env_job_keys(env_id, names, budget) if k not in done]
+        if left:
+            todo.append((env_id, names))
+            n_jobs += len(left)
+    log(f"{n_jobs} jobs to run ({len(done)} already done) on {backend} with {workers} workers")
     failures: list[str] = []
 
     def finished(spec: JobSpec, result: dict[str, Any] | None, error: str | None) -> None:
@@ -315,13 +344,26 @@ def run_sweep(
             return True
         return False
 
+    def planned(env_id: str, result: EnvPlan | None, error: str | None) -> list[JobSpec]:
+        if error is not None:  # its jobs cannot run; the other envs go on
+            failures.append(f"{env_id} (references): {error}")
+            log(f"  FAILED {env_id} (references): {error.strip().splitlines()[-1]}")
+            return []
+        _record(store, result, log)
+        return [s for s in result.specs if s.key not in done]
+
     if backend == "local":
-        _run_local(specs, workers, finished, taken)
+        plans = [(env_id, names, budget, tuple(seeds), str(work)) for env_id, names in todo]
+        _run_local([], workers, finished, taken, plans, planned)
     else:
+        specs = []
+        for env_id, names in todo:  # references in this process, then every job on Ray
+            specs += planned(env_id, *_guarded_plan((env_id, names, budget, seeds, str(work))))
         _run_ray(specs, workers, address, finished)
     if failures:
         raise RuntimeError(
-            f"{len(failures)} job(s) failed (rerun with --resume):\n" + "\n".join(failures)
+            f"{len(failures)} of the sweep's jobs or reference solves failed (the rest is in "
+            "the store; rerun with --resume):\n" + "\n".join(failures)
         )
     return store
 
@@ -374,23 +416,77 @@ def _guarded(spec: JobSpec) -> tuple[dict[str, Any] | None, str | None]:
         return None, traceback.format_exc()
 
 
+PlanArgs = tuple[str, Sequence[str], str, Sequence[int], str]
+"""The arguments of :func:`plan_env`: env id, entries, budget, evaluation seeds, work dir."""
+
+
+def _guarded_plan(args: PlanArgs) -> tuple[EnvPlan | None, str | None]:
+    try:
+        return plan_env(*args), None
+    except Exception:
+        return None, traceback.format_exc()
+
+
+def _guarded_task(task: tuple[str, Any]) -> tuple[Any, str | None]:
+    kind, item = task
+    return _guarded_plan(item) if kind == "plan" else _guarded(item)
+
+
+_ORDER = {"learned": 0, "controller": 1}
+"""Jobs start in this order of their entry's kind (the rest after): the long ones first, so
+that the sweep does not end on one long job beside an idle worker."""
+
+
 def _run_local(
     specs: Sequence[JobSpec],
     workers: int,
     finished: Callable[[JobSpec, dict[str, Any] | None, str | None], None],
     taken: Callable[[JobSpec], bool] = lambda spec: False,
+    plans: Sequence[PlanArgs] = (),
+    planned: Callable[[str, EnvPlan | None, str | None], list[JobSpec]] | None = None,
 ) -> None:
-    """Run ``specs`` in this process (``workers == 1``) or on a spawn pool whose workers die
-    with this process. Jobs are handed out one at a time as workers free up, each after
-    asking ``taken`` (finished meanwhile by another sweep on the store: skipped)."""
-    todo = iter(specs)
+    """Run ``specs`` and the jobs of ``plans`` in this process (``workers == 1``) or on a
+    spawn pool whose workers die with this process.
 
-    def next_spec() -> JobSpec | None:
-        return next((s for s in todo if not taken(s)), None)
+    Each of ``plans`` (the arguments of :func:`plan_env`) is one task on the workers, ahead of
+    every job; when it ends, ``planned(env_id, plan, error)`` records it and returns the jobs
+    to add, so that one env's references are computed while another env's jobs run. Jobs are
+    handed out one at a time as workers free up, learned ones first, each after asking
+    ``taken`` (finished meanwhile by another sweep on the store: skipped)."""
+    todo_plans = list(plans)
+    queue: list[tuple[int, int, JobSpec]] = []  # (kind order, arrival, spec), kept sorted
+    arrival = 0
 
+    def add(new: Sequence[JobSpec]) -> None:
+        nonlocal arrival
+        for spec in new:
+            order = _ORDER.get(get_entry(spec.entry, spec.env_id).kind, len(_ORDER))
+            queue.append((order, arrival, spec))
+            arrival += 1
+        queue.sort(key=lambda t: t[:2])
+
+    def next_task() -> tuple[str, Any] | None:
+        if todo_plans:
+            return ("plan", todo_plans.pop(0))
+        while queue:
+            spec = queue.pop(0)[2]
+            if not taken(spec):
+                return ("job", spec)
+        return None
+
+    def ended(task: tuple[str, Any], result: Any, error: str | None) -> None:
+        kind, item = task
+        if kind == "plan":
+            if planned is None:
+                raise ValueError("plans need a planned callback")
+            add(planned(item[0], result, error))
+        else:
+            finished(item, result, error)
+
+    add(specs)
     if workers == 1:
-        while (spec := next_spec()) is not None:
-            finished(spec, *_guarded(spec))
+        while (task := next_task()) is not None:
+            ended(task, *_guarded_task(task))
         return
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     with ProcessPoolExecutor(
@@ -399,19 +495,19 @@ def _run_local(
         initializer=die_with_parent,
         initargs=(os.getpid(),),
     ) as pool:
-        running: dict[Future, JobSpec] = {}
+        running: dict[Future, tuple[str, Any]] = {}
 
         def top_up() -> None:
-            while len(running) < workers and (spec := next_spec()) is not None:
-                running[pool.submit(_guarded, spec)] = spec
+            while len(running) < workers and (task := next_task()) is not None:
+                running[pool.submit(_guarded_task, task)] = task
 
         top_up()
         while running:
             ready, _ = wait(running, return_when=FIRST_COMPLETED)
             for fut in ready:
-                spec = running.pop(fut)
-                top_up()
-                finished(spec, *fut.result())
+                task = running.pop(fut)
+                ended(task, *fut.result())
+            top_up()
 
 
 def _run_ray(specs, workers, address, finished) -> None:

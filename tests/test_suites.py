@@ -38,7 +38,8 @@ def test_every_registered_env_is_in_exactly_one_suite_and_its_arguments_are_vali
 
     owners = {e: [s.name for s in all_suites() if e in s.env_ids] for e in env_ids()}
     assert all(len(v) == 1 for v in owners.values()), owners
-    assert default_env_ids() == ["ocp_envs/BatchReactor-v0"]
+    assert default_env_ids() == [e for s in all_suites() for e in s.env_ids]  # every env
+    assert sorted(default_env_ids()) == sorted(env_ids())
     for suite in all_suites():
         for env_id in suite.env_ids:
             kw = suite.kwargs(env_id)
@@ -125,3 +126,15 @@ def test_infeasible_entries_rank_after_feasible_ones_whatever_their_score():
     lazy = next(s for s in scores(rows, jobs, lin) if s.entry == "lazy")
     # its objective is below J* (uncapped 111), but it violates: 0 points, marked infeasible
     assert lazy.score == 0 and lazy.share_violating == 1.0 and not lazy.feasible
+
+
+def test_training_seeds_per_budget_come_from_the_suite():
+    import dataclasses
+
+    br, rig = batch_reactor.SUITE, hydraulic_rig.SUITE
+    sac, nmpc = get_entry("sac"), rig.entry_map()["nmpc"]
+    assert br.seeds_of(sac, "quick") == (0, 1, 2) and br.seeds_of(sac, "full") == tuple(range(10))
+    assert rig.seeds_of(sac, "quick") == (0,) and rig.seeds_of(sac, "full") == tuple(range(5))
+    assert rig.seeds_of(nmpc, "quick") == rig.seeds_of(nmpc, "full") == (0,)
+    with pytest.raises(ValueError, match=r"quick_rl_seeds = 0 must be in \[1, 100\]"):
+        dataclasses.replace(rig, quick_rl_seeds=0)

@@ -123,6 +123,56 @@ def test_ray_backend_gives_the_same_rows(tmp_path, reference_store):
     assert rows(store) == rows(reference_store)
 
 
+def test_two_local_workers_plan_and_run_the_same_rows(tmp_path, reference_store):
+    # the env's planning (its references) runs as a task on the pool, then its jobs
+    lines: list[str] = []
+    store = run_sweep(
+        [ID],
+        CHEAP,
+        db=tmp_path / "pool.sqlite",
+        workers=2,
+        seeds=SEEDS,
+        work_dir=tmp_path / "runs",
+        log=lines.append,
+    )
+    assert rows(store) == rows(reference_store)
+    assert lines[0] == f"{len(CHEAP)} jobs to run (0 already done) on local with 2 workers"
+    assert lines[1].startswith(f"{ID}: J* = 0.57329762")  # recorded before any job is done
+    assert store.references()[ID]["objective"] == pytest.approx(0.5732976, abs=1e-6)
+
+
+def test_a_failed_reference_solve_stops_only_its_env(tmp_path, monkeypatch, reference_store):
+    import leaderboards.sweep as sweep
+
+    robot = "ocp_envs/ManutecR3MinEnergy-v0"
+    real = sweep.plan_env
+
+    def plan_env(env_id, *args):
+        if env_id == robot:
+            raise RuntimeError(f"{env_id}: the reference solve failed (test)")
+        return real(env_id, *args)
+
+    monkeypatch.setattr(sweep, "plan_env", plan_env)
+    lines: list[str] = []
+    db = tmp_path / "half.sqlite"
+    with pytest.raises(RuntimeError, match="1 of the sweep's jobs or reference") as err:
+        run_sweep(
+            [robot, ID],
+            CHEAP,
+            db=db,
+            workers=1,
+            seeds=SEEDS,
+            work_dir=tmp_path / "runs",
+            log=lines.append,
+        )
+    assert f"{robot} (references)" in str(err.value) and "(test)" in str(err.value)
+    assert any(line.startswith(f"  FAILED {robot} (references)") for line in lines)
+    # the batch reactor's jobs ran and are in the store, the robot has none
+    store = ResultsStore(db)
+    assert {j["env_id"] for j in store.jobs()} == {ID}
+    assert rows(store) == rows(reference_store)
+
+
 def test_corrupt_and_foreign_files_are_refused(tmp_path):
     bad = tmp_path / "bad.sqlite"
     bad.write_text("not sqlite at all")

@@ -2,7 +2,7 @@
 
 A suite says, with ordinary imports and nothing looked up by name:
 
-- its env ids, and those that ``ocp-envs leaderboard`` scores when no ``--env`` is given;
+- its env ids (``ocp-envs leaderboard`` without ``--env`` scores every env of every suite);
 - the env arguments under which each env is scored (``env_kwargs``, e.g. a shorter episode
   where the offline optimum of a whole episode would be too costly) and those of the robustness
   split (``robust_kwargs``, merged on top), both stated in the report;
@@ -50,22 +50,23 @@ class Suite:
     references: ReferenceSolver  # (env_id, env_kwargs, seeds) -> (per seed, report summary)
     env_kwargs: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     robust_kwargs: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
-    default_env_ids: tuple[str, ...] = ()
     score_scale: Literal["linear", "log"] = "linear"
     full_rl_seeds: int = 5  # training seeds of each learned entry at the full budget
+    quick_rl_seeds: int = 1  # ... and at the quick one (a demonstration of the pipeline)
 
     def __post_init__(self) -> None:
         if self.score_scale not in ("linear", "log"):
             raise ValueError(f"score_scale = {self.score_scale!r} must be 'linear' or 'log'")
         if not (isinstance(self.full_rl_seeds, int) and 3 <= self.full_rl_seeds <= 100):
             raise ValueError(f"full_rl_seeds = {self.full_rl_seeds!r} must be in [3, 100]")
+        if not (isinstance(self.quick_rl_seeds, int) and 1 <= self.quick_rl_seeds <= 100):
+            raise ValueError(f"quick_rl_seeds = {self.quick_rl_seeds!r} must be in [1, 100]")
         names = [e.name for e in self.entries]
         if len(set(names)) != len(names):
             raise ValueError(f"suite {self.name!r}: entry names repeat: {names}")
         for what, table in (
             ("env_kwargs", self.env_kwargs),
             ("robust_kwargs", self.robust_kwargs),
-            ("default_env_ids", self.default_env_ids),
         ):
             stray = sorted(set(table) - set(self.env_ids))
             if stray:
@@ -85,9 +86,11 @@ class Suite:
 
     def seeds_of(self, entry: Entry, budget: str) -> tuple[int, ...]:
         """The training seeds of ``entry`` in a sweep of ``budget``: a learned entry trains on
-        ``full_rl_seeds`` seeds at the full budget, on its own (three) at the quick one."""
-        if entry.kind == "learned" and budget == "full":
-            return tuple(range(self.full_rl_seeds))
+        ``full_rl_seeds`` seeds at the full budget and ``quick_rl_seeds`` at the quick one; the
+        other entries are built once (their own ``seeds``)."""
+        if entry.kind == "learned":
+            n = self.full_rl_seeds if budget == "full" else self.quick_rl_seeds
+            return tuple(range(n))
         return entry.seeds
 
 
@@ -142,8 +145,9 @@ def suite_for(env_id: str) -> Suite:
 
 
 def default_env_ids() -> list[str]:
-    """The envs ``ocp-envs leaderboard`` scores when no ``--env`` is given."""
-    return [e for s in _suites() for e in s.default_env_ids]
+    """The envs ``ocp-envs leaderboard`` scores when no ``--env`` is given: every env of every
+    suite, in report order."""
+    return [e for s in _suites() for e in s.env_ids]
 
 
 def certified_references(env_id: str, env_kwargs: dict[str, Any], seeds: Sequence[int]):

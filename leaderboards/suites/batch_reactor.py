@@ -22,6 +22,6 @@ SUITE = Suite(
     ),
     references=certified_references,
     robust_kwargs={ENV: {"parameter_perturbation": 0.2}},
-    default_env_ids=(ENV,),
     full_rl_seeds=10,  # cheap: 20 steps an episode
+    quick_rl_seeds=3,
 )
