@@ -231,15 +231,16 @@ def budget_note(budget: str, env_ids: Sequence[str]) -> str:
 def _cmd_leaderboard(args: argparse.Namespace) -> int:
     import shlex
 
-    from leaderboards.evaluate import EVAL_SEEDS
+    from leaderboards.evaluate import EVAL_SEEDS, SWEEP_EPISODES
     from leaderboards.report import print_table, render
     from leaderboards.store import check_export_path
     from leaderboards.suites import default_env_ids
     from leaderboards.sweep import run_sweep
 
     # every argument is checked here or in run_sweep before any work starts
-    if args.episodes < 1:
-        raise ValueError(f"--episodes {args.episodes} must be >= 1")
+    episodes = SWEEP_EPISODES[args.budget] if args.episodes is None else args.episodes
+    if episodes < 1:
+        raise ValueError(f"--episodes {episodes} must be >= 1")
     if args.workers < 1:
         raise ValueError(f"--workers {args.workers} must be >= 1")
     if args.address and args.backend != "ray":
@@ -247,9 +248,9 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
     if args.export:
         check_export_path(args.export)
     seeds = (
-        EVAL_SEEDS[: args.episodes]
-        if args.episodes <= len(EVAL_SEEDS)
-        else tuple(range(1000, 1000 + args.episodes))
+        EVAL_SEEDS[:episodes]
+        if episodes <= len(EVAL_SEEDS)
+        else tuple(range(1000, 1000 + episodes))
     )
     db = args.db or f"results-{args.budget}.sqlite"
     entries = [e for part in (args.entries or []) for e in part.split(",") if e] or None
@@ -558,7 +559,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--notes", help="free text kept with the provenance")
     p.add_argument("--db", help="results store (file or SQLAlchemy URL) to write the rows into")
     p.add_argument("--split", default="nominal", help="nominal, robust or both")
-    p.add_argument("--episodes", type=int, default=10, help="evaluation episodes (seeds 1000..)")
+    p.add_argument(
+        "--episodes",
+        type=int,
+        help="evaluation episodes (seeds 1000..; default: those of the --db sweep, else 10)",
+    )
     p.add_argument("--step-time-limit", type=float, metavar="SECONDS", help="per action")
     p.add_argument("--json", action="store_true", help="print rows and scores as JSON")
     p.set_defaults(func=_cmd_evaluate)
@@ -574,7 +579,11 @@ def build_parser() -> argparse.ArgumentParser:
         default="quick",
         help="RL training budget (see baselines/rl/hyperparams)",
     )
-    p.add_argument("--episodes", type=int, default=10, help="evaluation episodes per job")
+    p.add_argument(
+        "--episodes",
+        type=int,
+        help="evaluation episodes per job (default: 5 at the quick budget, 10 at the full one)",
+    )
     p.add_argument(
         "--env",
         action="append",

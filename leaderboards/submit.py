@@ -218,14 +218,16 @@ def provenance_of(policy: Any, source: str | Path | None = None) -> dict[str, An
 
 # ---- the evaluation ---------------------------------------------------------------------------
 def _check(
-    env_id: str, split: str, episodes: int, name: str, step_time_limit: float | None
+    env_id: str, split: str, episodes: int | None, name: str, step_time_limit: float | None
 ) -> None:
     from ocp_envs.registry import get_info
 
     get_info(env_id)  # an unknown id raises, naming the known ones
     if split not in SPLITS:
         raise ValueError(f"split = {split!r} must be one of {', '.join(SPLITS)}")
-    if isinstance(episodes, bool) or not isinstance(episodes, int) or not 1 <= episodes <= 1000:
+    if episodes is not None and (
+        isinstance(episodes, bool) or not isinstance(episodes, int) or not 1 <= episodes <= 1000
+    ):
         raise ValueError(f"episodes = {episodes!r} must be an integer in [1, 1000]")
     if not isinstance(name, str) or not name.strip() or "|" in name:
         raise ValueError(f"name = {name!r} must be a non-empty string without '|'")
@@ -273,7 +275,7 @@ def evaluate_policy(
     env_id: str,
     *,
     split: str = "nominal",
-    episodes: int = len(EVAL_SEEDS),
+    episodes: int | None = None,
     name: str = "submitted",
     step_time_limit: float | None = None,
     store: ResultsStore | str | Path | None = None,
@@ -289,7 +291,9 @@ def evaluate_policy(
         env_id: a registered env id of a leaderboard suite, e.g. ``"ocp_envs/BatchReactor-v0"``.
         split: ``"nominal"`` (the suite's env arguments), ``"robust"`` (perturbed parameters;
             each episode's reference is the optimum of its own perturbed plant) or ``"both"``.
-        episodes: the first ``episodes`` of the leaderboard's evaluation seeds (1000, 1001, ...).
+        episodes: the first ``episodes`` of the leaderboard's evaluation seeds (1000, 1001, ...);
+            ``None``: the evaluation seeds of the sweep in ``store`` (so that every episode has
+            its random floor there), else the leaderboard's 10.
         name: the entry's name in the rows and the report.
         step_time_limit: seconds one action may take (``None``: no limit).
         store: a results store (or its path / URL) to write the rows into, as one job of kind
@@ -315,11 +319,17 @@ def evaluate_policy(
         raise ValueError(
             f"name = {name!r} is a built-in entry of suite {suite.name!r}; choose another name"
         )
-    seeds = (
-        EVAL_SEEDS[:episodes]
-        if episodes <= len(EVAL_SEEDS)
-        else tuple(range(1000, 1000 + episodes))
-    )
+    if isinstance(store, str | Path):
+        store = ResultsStore(store)
+    stored = (store.sweep_args() or {}).get("seeds") if store is not None else None
+    if episodes is None:
+        seeds = tuple(int(s) for s in stored) if stored else EVAL_SEEDS
+    else:
+        seeds = (
+            EVAL_SEEDS[:episodes]
+            if episodes <= len(EVAL_SEEDS)
+            else tuple(range(1000, 1000 + episodes))
+        )
     nominal_kwargs = suite.kwargs(env_id)
     robust_own = suite.robust(env_id)
     splits: list[tuple[str, dict[str, Any]]] = []
@@ -329,8 +339,6 @@ def evaluate_policy(
         if not robust_own:
             raise ValueError(f"{env_id} has no robust split on the leaderboard; use 'nominal'")
         splits.append(("robust", {**nominal_kwargs, **robust_own}))
-    if isinstance(store, str | Path):
-        store = ResultsStore(store)
     key = job_key(env_id, name, SUBMITTED, 0)
     if store is not None and store.has_job(key):
         raise ValueError(

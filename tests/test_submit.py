@@ -77,7 +77,9 @@ def test_a_submitted_policy_scores_as_the_same_built_in_entry(tmp_path):
     store = run_sweep(
         [BATCH], ["zero", "random"], db=tmp_path / "r.sqlite", seeds=(1000, 1001), log=str
     )
-    ev = evaluate_policy(lambda obs: np.zeros(1), BATCH, episodes=2, name="my-zero", store=store)
+    # without `episodes`, the evaluation seeds of the store's sweep (each has its random floor)
+    ev = evaluate_policy(lambda obs: np.zeros(1), BATCH, name="my-zero", store=store)
+    assert sorted({r["episode_seed"] for r in ev.rows}) == [1000, 1001]
     built = next(s for s in scores(store.episodes(), store.jobs()) if s.entry == "zero")
     mine = ev.score("nominal")
     assert mine.mean == pytest.approx(built.mean, rel=1e-12)
