@@ -22,11 +22,12 @@ import ocp_envs  # noqa: F401  (registers the envs)
 EVAL_SEEDS: tuple[int, ...] = tuple(range(1000, 1010))
 """The fixed evaluation seeds (10 episodes)."""
 
-SWEEP_EPISODES: dict[str, int] = {"quick": 5, "full": 10}
+SWEEP_EPISODES: dict[str, int] = {"quick": 3, "full": 10}
 """Evaluation episodes per job of a leaderboard sweep of each budget (``ocp-envs leaderboard``
 without ``--episodes``): the first of :data:`EVAL_SEEDS`. The quick sweep, a demonstration of
-the whole pipeline on every env, evaluates five: every evaluation seed of a per-episode suite
-(a road, a record, a perturbed plant) costs a reference solve."""
+the whole pipeline on every env in minutes, evaluates three: every evaluation seed of a
+per-episode suite (a road, a record, a perturbed plant) costs a reference solve on each split,
+and at five the reference solves alone took 11 core-minutes of the 29 (README)."""
 
 
 class Policy(Protocol):
