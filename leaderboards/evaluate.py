@@ -27,7 +27,7 @@ SWEEP_EPISODES: dict[str, int] = {"quick": 3, "full": 10}
 without ``--episodes``): the first of :data:`EVAL_SEEDS`. The quick sweep, a demonstration of
 the whole pipeline on every env in minutes, evaluates three: every evaluation seed of a
 per-episode suite (a road, a record, a perturbed plant) costs a reference solve on each split,
-and at five the reference solves alone took 11 core-minutes of the 29 (README)."""
+and those solves are a large part of the quick sweep's time."""
 
 
 class Policy(Protocol):

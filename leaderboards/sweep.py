@@ -2,9 +2,9 @@
 
 Each env is planned first: its references on both splits (the suite's optimum of every
 evaluation episode) and the random floor, written to the store before any of its jobs runs. On
-the local pool the planning of each env is itself a task on the workers, so that one env's
-reference solves run beside another env's jobs; the long jobs (learned, then controllers)
-start first.
+the local pool the planning of each env is itself a task on the workers, ahead of every job:
+the reference solves of all envs spread over the workers, and the jobs follow as workers free
+up, the controllers first, then the learned jobs (:data:`_ORDER`).
 
 Each job builds its entry (training it if learned), evaluates it on the env's fixed evaluation
 seeds (the ``nominal`` split) and on the perturbed-parameter ``robust`` split where the env has
@@ -432,9 +432,12 @@ def _guarded_task(task: tuple[str, Any]) -> tuple[Any, str | None]:
     return _guarded_plan(item) if kind == "plan" else _guarded(item)
 
 
-_ORDER = {"learned": 0, "controller": 1}
-"""Jobs start in this order of their entry's kind (the rest after): the long ones first, so
-that the sweep does not end on one long job beside an idle worker."""
+_ORDER = {"controller": 0, "learned": 1}
+"""Jobs start in this order of their entry's kind (the rest after), so that the sweep does not
+end on one long job beside an idle worker: a controller's evaluation can be the longest job of
+a quick sweep (the truck's preview NMPC solves an NLP at every step: in a quick sweep measured
+from a fresh clone it started after every learned job and ran alone for its last two minutes),
+and at the full budget the learned jobs, which then take far longer, follow within minutes."""
 
 
 def _run_local(
@@ -450,8 +453,8 @@ def _run_local(
 
     Each of ``plans`` (the arguments of :func:`plan_env`) is one task on the workers, ahead of
     every job; when it ends, ``planned(env_id, plan, error)`` records it and returns the jobs
-    to add, so that one env's references are computed while another env's jobs run. Jobs are
-    handed out one at a time as workers free up, learned ones first, each after asking
+    to add to the queue. Jobs are
+    handed out one at a time as workers free up, in the order of :data:`_ORDER`, each after asking
     ``taken`` (finished meanwhile by another sweep on the store: skipped)."""
     todo_plans = list(plans)
     queue: list[tuple[int, int, JobSpec]] = []  # (kind order, arrival, spec), kept sorted

@@ -57,7 +57,7 @@ def _lin(j, j_star, j_rand):  # the linear score by hand
     return 100.0 * (j_rand - j) / (j_rand - j_star)
 
 
-# the rig: HydraulicRigSine-v0's quick leaderboard (leaderboards/plants-quick/README.md)
+# the rig: HydraulicRigSine-v0's costs on a quick leaderboard (leaderboards/quick/README.md)
 RIG = {
     "certified-optimum": 0.0154,
     "nmpc": 0.0195,

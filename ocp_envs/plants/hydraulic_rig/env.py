@@ -309,7 +309,7 @@ class HydraulicRigSeismicEnv(HydraulicRigEnv):
 
     ## Reference values
     No published value; the per-episode optima and the scores of the controllers of
-    ``baselines/hydraulic_rig/`` are in ``leaderboards/plants-quick/README.md``.
+    ``baselines/hydraulic_rig/`` are in ``leaderboards/quick/README.md`` (``make leaderboard``).
 
     ## Version History
     - v0: initial release; ``action_hold`` added (the default 1 is the released env).
