@@ -190,13 +190,34 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     return 0
 
 
+def _grouped(values: dict[str, int], unit: str) -> str:
+    """``{env_id: n}`` as one phrase: ``"3,000 env steps"`` when all agree, else the most
+    common value for "the other envs" and the rest named, e.g. ``"3,000 env steps (5,000 on
+    BatchReactor-v0)"``."""
+    counts: dict[int, int] = {}
+    for v in values.values():
+        counts[v] = counts.get(v, 0) + 1
+    common = max(counts, key=lambda v: (counts[v], -v))
+    others = [
+        f"{v:,} on {', '.join(e.split('/')[-1] for e, w in values.items() if w == v)}"
+        for v in counts
+        if v != common
+    ]
+    plural = unit if common != 1 else unit.removesuffix("s")
+    return f"{common:,} {plural}" + (f" ({'; '.join(others)})" if others else "")
+
+
 def budget_note(budget: str, env_ids: Sequence[str]) -> str:
-    """The RL training budgets of a sweep, read from the hyperparameter files."""
+    """The RL training budgets of a sweep, read from the hyperparameter files: each
+    algorithm's env steps per training seed and the training seeds, per env where they
+    differ."""
     from pathlib import Path
 
     import yaml
 
     from baselines.rl.algorithms import ALGOS
+    from leaderboards.entries import GENERIC
+    from leaderboards.suites import suite_for
 
     key = "n_timesteps" if budget == "full" else "quick_n_timesteps"
     folder = Path(__file__).resolve().parent.parent / "baselines" / "rl" / "hyperparams"
@@ -211,21 +232,20 @@ def budget_note(budget: str, env_ids: Sequence[str]) -> str:
         for name, steps in (quick.get(algo) or {}).items():
             if isinstance(data.get(name), dict):
                 data[name] = {**data[name], "quick_n_timesteps": steps}
+        steps_of = {}
         for env_id in env_ids:
             hp = data.get(env_id) or data.get("default") or {}
-            part = f"{algo.upper()} {int(float(hp[key])):,} env steps" if key in hp else None
-            if part and part not in parts:
-                parts.append(part)
+            if key in hp:
+                steps_of[env_id] = int(float(hp[key]))
+        if steps_of:
+            parts.append(f"{algo.upper()} {_grouped(steps_of, 'env steps')}")
     where = f"`{key}` of baselines/rl/hyperparams/*.yml"
     if budget != "full":
         where = "baselines/rl/hyperparams/quick.yml"
-    from leaderboards.entries import GENERIC
-    from leaderboards.suites import suite_for
-
-    counts = sorted({len(suite_for(e).seeds_of(GENERIC[ALGOS[0]], budget)) for e in env_ids})
-    seeds = "/".join(map(str, counts)) or "3"
+    seeds_of = {e: len(suite_for(e).seeds_of(GENERIC[ALGOS[0]], budget)) for e in env_ids}
+    seeds = _grouped(seeds_of, "training seeds") if seeds_of else "no training seeds"
     cap = ", each a cap: training stops at its plateau" if parts else ""
-    return f"{budget} ({', '.join(parts)} per training seed{cap}, {seeds} seeds; {where})"
+    return f"{budget} ({'; '.join(parts)} per training seed{cap}; {seeds}; {where})"
 
 
 def _cmd_leaderboard(args: argparse.Namespace) -> int:

@@ -4,7 +4,7 @@ For each (env, split, entry):
 
 - ``mean``: mean objective ``J`` over all episodes (and training seeds);
 - ``ci95``: half-width of the 95 % t-interval of the mean; across training-seed means for
-  learned entries (3 seeds), across episodes otherwise;
+  learned entries, across episodes otherwise; NaN where there is one (one training seed);
 - ``score``: the normalised score, defined below; at most 100 for every entry, and an episode
   that violates a constraint adds at most 0 to it;
 - ``gap``: optimality gap ``|J* - J| / |J*|`` of the means (``J*`` the mean reference);
@@ -123,9 +123,12 @@ class Score:
 
 
 def t_interval(values: np.ndarray) -> float:
-    """Half-width of the 95 % t-interval of the mean (0 for fewer than 2 or equal values)."""
+    """Half-width of the 95 % t-interval of the mean: NaN for fewer than 2 values (no interval:
+    e.g. a learned entry of one training seed), 0 for equal values."""
     v = np.asarray(values, dtype=float)
-    if v.size < 2 or np.all(v == v[0]):
+    if v.size < 2:
+        return math.nan
+    if np.all(v == v[0]):
         return 0.0
     return float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size))
 

@@ -54,6 +54,13 @@ def _fmt(x: float | None, spec: str) -> str:
     return format(x, spec)
 
 
+def _mean_ci(s: Score) -> str:
+    """``mean ± ci95``; no interval from one value (one training seed, one episode)."""
+    if math.isfinite(s.ci95):
+        return f"{_objective(s.mean)} ± {s.ci95:.1e}"
+    return f"{_objective(s.mean)} (1 {'training seed' if s.kind == 'learned' else 'episode'})"
+
+
 def _objective(x: float) -> str:
     """An objective value with 8 significant digits where fixed point would hide them (below
     1e-3, e.g. the truck's J* ~ 1e-9, or from 1e7 up), else 7 decimals."""
@@ -74,7 +81,7 @@ def _rows(env_scores: list[Score], robust: dict[str, Score]) -> list[list[str]]:
                 str(i),
                 s.entry,
                 s.kind,
-                f"{_objective(s.mean)} ± {s.ci95:.1e}",
+                _mean_ci(s),
                 _fmt(s.score, ".2f"),
                 s.status,
                 _fmt(s.gap, ".1e"),
@@ -562,8 +569,7 @@ def render(
         f"finished {dates[0] if dates else '–'} … {dates[-1] if dates else '–'}",
         f"- git revision of the runs: {', '.join(revs) or '–'}; report rendered at {rendered_at}",
         f"- machine: {', '.join(machines) or '–'}",
-        f"- compute: {sections.compute_hours(jobs):.2f} core-hours (the jobs' wall time, one "
-        "core each; reference solves not included)",
+        f"- compute: {sections.compute_line(jobs, refs)}",
         f"- versions: {', '.join(f'{k} {v}' for k, v in versions.items())}",
         "",
         *score_definition({s.env_id: s.scale for s in all_scores}),
@@ -653,7 +659,7 @@ def print_table(all_scores: Sequence[Score], split: str = "nominal") -> None:
         for s in all_scores:
             if s.env_id == env_id and s.split == split:
                 print(
-                    f"  {s.entry:<20} {_objective(s.mean):>14} {s.ci95:>8.1e} "
+                    f"  {s.entry:<20} {_objective(s.mean):>14} {_fmt(s.ci95, '8.1e')} "
                     f"{_fmt(s.score, '8.2f')} "
                     f"{_fmt(s.gap, '8.1e')} {s.max_violation:>8.1e} {s.step_ms_median:>8.3f}  "
                     f"{s.status}"

@@ -49,6 +49,24 @@ def compute_hours(jobs: Sequence[Mapping[str, Any]]) -> float:
     return total / 3600.0
 
 
+def compute_line(jobs: Sequence[Mapping[str, Any]], refs: Mapping[str, Mapping[str, Any]]) -> str:
+    """The report header's compute: the jobs' core-hours and, where the sweep timed them
+    (``plan_seconds`` of each env's reference record), those of the reference solves."""
+    job_h = compute_hours(jobs)
+    timed = [float(r["plan_seconds"]) for r in refs.values() if "plan_seconds" in r]
+    if not timed:
+        return (
+            f"{job_h:.2f} core-hours (the jobs' wall time, one core each; the reference solves "
+            "were not timed)"
+        )
+    ref_h = sum(timed) / 3600.0
+    part = "" if len(timed) == len(refs) else f" of {len(timed)} of {len(refs)} envs"
+    return (
+        f"{job_h + ref_h:.2f} core-hours, one core each: {job_h:.2f} in the jobs, {ref_h:.2f} in "
+        f"the reference solves and random floors{part}"
+    )
+
+
 def aggregate_section(
     episodes: Sequence[Mapping[str, Any]], jobs: Sequence[Mapping[str, Any]]
 ) -> tuple[list[str], Any]:

@@ -204,6 +204,7 @@ def plan_env(
     seed. Pure computation (no store, no log): it may run in a worker."""
     from leaderboards.suites import suite_for
 
+    t0 = time.perf_counter()
     suite = suite_for(env_id)
     kwargs = suite.kwargs(env_id)
     own = suite.entry_map()
@@ -236,6 +237,7 @@ def plan_env(
             "j_random": random_floor(env_id, kwargs, seeds),
             "scale": suite.score_scale,
         }
+    details["plan_seconds"] = time.perf_counter() - t0  # one core: the report's compute
     specs = [
         JobSpec(
             name,
@@ -258,7 +260,11 @@ def plan_env(
 
 
 def _record(store: ResultsStore, p: EnvPlan, log: Callable[[str], None]) -> None:
-    store.write_reference(p.env_id, p.j_star, p.details)
+    """Write ``p``'s reference record; the planning time adds to that of earlier runs of the
+    sweep (a resume plans again), so that the report's compute counts every one."""
+    before = float(store.references().get(p.env_id, {}).get("plan_seconds", 0.0))
+    details = {**p.details, "plan_seconds": before + float(p.details.get("plan_seconds", 0.0))}
+    store.write_reference(p.env_id, p.j_star, details)
     log(p.message)
 
 

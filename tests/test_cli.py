@@ -76,3 +76,21 @@ def test_console_script_entry_point():
         check=True,
     ).stdout
     assert "ocp_envs/BatchReactor-v0" in out
+
+
+def test_the_budget_line_names_each_envs_steps_and_seeds_where_they_differ():
+    import yaml
+
+    from baselines.rl.training import hyperparams_file
+    from leaderboards.cli import budget_note
+    from leaderboards.suites import default_env_ids
+
+    quick = yaml.safe_load(hyperparams_file("sac").with_name("quick.yml").read_text())
+    br, other = quick["sac"]["ocp_envs/BatchReactor-v0"], quick["sac"]["default"]
+    note = budget_note("quick", default_env_ids())
+    if br != other:
+        assert f"SAC {other:,} env steps ({br:,} on BatchReactor-v0)" in note
+    assert "1 training seed (3 on BatchReactor-v0)" in note
+    alone = budget_note("quick", ["ocp_envs/BatchReactor-v0"])
+    assert f"SAC {br:,} env steps;" in alone and "; 3 training seeds;" in alone
+    assert "; 10 training seeds;" in budget_note("full", ["ocp_envs/BatchReactor-v0"])

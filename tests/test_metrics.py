@@ -255,8 +255,23 @@ def test_report_header_defines_the_score_of_every_env(tmp_path):
     assert all(s.score <= 100.0 for s in all_scores)
     zero = next(s for s in all_scores if s.entry == "zero")
     assert zero.score == 0.0 and zero.scale == "linear"
-    assert "| zero | controller | 0.9000000 ± 0.0e+00 | 0.00 | infeasible (100% of " in md
+    assert "| zero | controller | 0.9000000 (1 episode) | 0.00 | infeasible (100% of " in md
     assert "an episode that violates a constraint earns no points" in header
     rig_nmpc = next(s for s in all_scores if s.env_id == rig and s.entry == "nmpc")
     assert rig_nmpc.scale == "log"
-    assert f"| nmpc | controller | 0.0195000 ± 0.0e+00 | {rig_nmpc.score:.2f} | feasible |" in md
+    assert f"| nmpc | controller | 0.0195000 (1 episode) | {rig_nmpc.score:.2f} | feasible |" in md
+
+
+def test_one_training_seed_has_no_interval_across_seeds():
+    from leaderboards.report import _mean_ci
+
+    rows = [_row("random", 5.0, 1.0, seed) for seed in (1000, 1001)]
+    one = [_row("sac", j, 1.0, seed) for seed, j in ((1000, 2.0), (1001, 3.0))]
+    three = [_row("td3", j, 1.0, 1000, train_seed=t) for t, j in enumerate((2.0, 3.0, 4.0))]
+    jobs = _jobs(rows) + _jobs([*one, *three], "learned")
+    got = _by_entry(scores([*rows, *one, *three], jobs, scales={"e": "linear"}))
+    assert math.isnan(got["sac"].ci95) and got["sac"].seeds == 1
+    assert _mean_ci(got["sac"]) == "2.5000000 (1 training seed)"
+    # three seed means 2, 3, 4 (standard deviation 1): t(0.975, 2) / sqrt(3)
+    assert got["td3"].ci95 == pytest.approx(4.3027 / math.sqrt(3), rel=1e-4)  # t-table value
+    assert _mean_ci(got["td3"]).startswith("3.0000000 ± 2.5e+00")

@@ -139,6 +139,16 @@ def test_two_local_workers_plan_and_run_the_same_rows(tmp_path, reference_store)
     assert lines[0] == f"{len(CHEAP)} jobs to run (0 already done) on local with 2 workers"
     assert lines[1].startswith(f"{ID}: J* = 0.57329762")  # recorded before any job is done
     assert store.references()[ID]["objective"] == pytest.approx(0.5732976, abs=1e-6)
+    # the planning is timed, and the report's compute counts it beside the jobs
+    from leaderboards.sections import compute_hours, compute_line
+
+    plan_s = store.references()[ID]["plan_seconds"]
+    assert plan_s > 0
+    line = compute_line(store.jobs(), store.references())
+    total = compute_hours(store.jobs()) + plan_s / 3600
+    assert line.startswith(f"{total:.2f} core-hours, one core each: ")
+    assert "in the reference solves and random floors" in line
+    assert "not timed" in compute_line(store.jobs(), {ID: {"objective": 0.57}})
 
 
 def test_a_failed_reference_solve_stops_only_its_env(tmp_path, monkeypatch, reference_store):
