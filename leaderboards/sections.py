@@ -76,13 +76,20 @@ def aggregate_section(
     aggs = aggregates(per_seed)
     if not aggs:
         return [], None
+
+    def interval(value: float, ci: tuple[float, float], runs: int) -> str:
+        # one run per env: resampling within each env changes nothing, so there is no interval
+        if runs < 2:
+            return f"{value:.2f} (no interval: 1 run per env)"
+        return f"{value:.2f} [{ci[0]:.2f}, {ci[1]:.2f}]"
+
     rows = [
         [
             f"`{a.entry}`",
             str(len(a.envs)),
             str(a.runs),
-            f"{a.iqm:.2f} [{a.iqm_ci[0]:.2f}, {a.iqm_ci[1]:.2f}]",
-            f"{a.mean:.2f} [{a.mean_ci[0]:.2f}, {a.mean_ci[1]:.2f}]",
+            interval(a.iqm, a.iqm_ci, a.runs),
+            interval(a.mean, a.mean_ci, a.runs),
         ]
         for a in aggs
     ]

@@ -80,3 +80,19 @@ def test_bad_matrices_are_refused():
         stratified_bootstrap(np.array([[np.nan]]), iqm)
     with pytest.raises(ValueError, match="reps = 0 must be an integer >= 1"):
         stratified_bootstrap(np.ones((2, 2)), iqm, reps=0)
+
+
+def test_one_run_per_env_is_reported_without_an_interval(monkeypatch):
+    from leaderboards import sections
+
+    one = {("env-a", "sac"): {0: 10.0}, ("env-b", "sac"): {0: 30.0}}
+    two = {("env-a", "ppo"): {0: 10.0, 1: 20.0}, ("env-b", "ppo"): {0: 30.0, 1: 50.0}}
+    monkeypatch.setattr(sections, "seed_scores", lambda episodes, jobs: {**one, **two})
+    monkeypatch.setattr(sections, "profile_figure", lambda per_seed: None)
+    lines, _ = sections.aggregate_section([], [])
+    sac = next(line for line in lines if line.startswith("| `sac` |"))
+    ppo = next(line for line in lines if line.startswith("| `ppo` |"))
+    assert (
+        "| 2 | 1 | 20.00 (no interval: 1 run per env) | 20.00 (no interval: 1 run per env) |" in sac
+    )
+    assert "[" in ppo and "no interval" not in ppo
