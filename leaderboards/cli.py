@@ -251,7 +251,7 @@ def budget_note(budget: str, env_ids: Sequence[str]) -> str:
 def _cmd_leaderboard(args: argparse.Namespace) -> int:
     import shlex
 
-    from leaderboards.evaluate import EVAL_SEEDS, SWEEP_EPISODES
+    from leaderboards.evaluate import SWEEP_EPISODES, eval_seeds
     from leaderboards.report import print_table, render
     from leaderboards.store import check_export_path
     from leaderboards.suites import default_env_ids
@@ -267,11 +267,7 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
         raise ValueError("--address is a Ray cluster's: it needs --backend ray")
     if args.export:
         check_export_path(args.export)
-    seeds = (
-        EVAL_SEEDS[:episodes]
-        if episodes <= len(EVAL_SEEDS)
-        else tuple(range(1000, 1000 + episodes))
-    )
+    seeds = eval_seeds(episodes)
     db = args.db or f"results-{args.budget}.sqlite"
     entries = [e for part in (args.entries or []) for e in part.split(",") if e] or None
     store = run_sweep(

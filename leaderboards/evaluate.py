@@ -22,6 +22,13 @@ import ocp_envs  # noqa: F401  (registers the envs)
 EVAL_SEEDS: tuple[int, ...] = tuple(range(1000, 1010))
 """The fixed evaluation seeds (10 episodes)."""
 
+
+def eval_seeds(n: int) -> tuple[int, ...]:
+    """The first ``n`` evaluation seeds: those of :data:`EVAL_SEEDS`, continued past it as
+    1000, 1001, ..."""
+    return EVAL_SEEDS[:n] if n <= len(EVAL_SEEDS) else tuple(range(1000, 1000 + n))
+
+
 SWEEP_EPISODES: dict[str, int] = {"quick": 3, "full": 10}
 """Evaluation episodes per job of a leaderboard sweep of each budget (``ocp-envs leaderboard``
 without ``--episodes``): the first of :data:`EVAL_SEEDS`. The quick sweep, a demonstration of

@@ -35,7 +35,7 @@ import gymnasium as gym
 import numpy as np
 
 import ocp_envs  # noqa: F401  (registers the envs)
-from leaderboards.evaluate import EVAL_SEEDS, run_episode
+from leaderboards.evaluate import EVAL_SEEDS, eval_seeds, run_episode
 from leaderboards.metrics import Score, scores
 from leaderboards.store import ResultsStore, machine
 from leaderboards.sweep import job_key
@@ -319,17 +319,6 @@ def evaluate_policy(
         raise ValueError(
             f"name = {name!r} is a built-in entry of suite {suite.name!r}; choose another name"
         )
-    if isinstance(store, str | Path):
-        store = ResultsStore(store)
-    stored = (store.sweep_args() or {}).get("seeds") if store is not None else None
-    if episodes is None:
-        seeds = tuple(int(s) for s in stored) if stored else EVAL_SEEDS
-    else:
-        seeds = (
-            EVAL_SEEDS[:episodes]
-            if episodes <= len(EVAL_SEEDS)
-            else tuple(range(1000, 1000 + episodes))
-        )
     nominal_kwargs = suite.kwargs(env_id)
     robust_own = suite.robust(env_id)
     splits: list[tuple[str, dict[str, Any]]] = []
@@ -339,6 +328,13 @@ def evaluate_policy(
         if not robust_own:
             raise ValueError(f"{env_id} has no robust split on the leaderboard; use 'nominal'")
         splits.append(("robust", {**nominal_kwargs, **robust_own}))
+    if isinstance(store, str | Path):  # opened once every argument is checked
+        store = ResultsStore(store)
+    if episodes is not None:
+        seeds = eval_seeds(episodes)
+    else:  # the sweep's own seeds, so that each episode has its random floor there
+        stored = (store.sweep_args() or {}).get("seeds") if store is not None else None
+        seeds = tuple(int(s) for s in stored) if stored else EVAL_SEEDS
     key = job_key(env_id, name, SUBMITTED, 0)
     if store is not None and store.has_job(key):
         raise ValueError(

@@ -24,6 +24,8 @@ exits when its parent is gone), and the multiprocessing resource tracker then ex
 from __future__ import annotations
 
 import ctypes
+import heapq
+import itertools
 import json
 import os
 import signal
@@ -159,8 +161,8 @@ def run_job(spec: JobSpec) -> dict[str, Any]:
 @dataclass(frozen=True)
 class EnvPlan:
     """One env's part of a sweep, as plain data: its reference record for the store and its
-    jobs. Computing it (the references, the random floor) is the costly part of planning; it
-    runs on the sweep's workers, beside other envs' jobs (:func:`plan_env`)."""
+    jobs. Computing it (the references, the random floor) is the costly part of planning; on
+    the local pool it runs on the sweep's workers (:func:`plan_env`)."""
 
     env_id: str
     j_star: float  # mean J* over the nominal evaluation seeds
@@ -178,12 +180,13 @@ def _names(
     """The entries of ``env_id``'s suite that the sweep runs (all, or those of ``entries``)."""
     from leaderboards.suites import suite_for
 
-    own = suite_for(env_id).entry_map()
+    suite = suite_for(env_id)
+    own = suite.entry_map()
     if entries is None:
         return list(own)
     skipped = [n for n in entries if n not in own]
     if skipped:
-        log(f"{env_id}: entries {skipped} do not apply (suite {suite_for(env_id).name!r}); skipped")
+        log(f"{env_id}: entries {skipped} do not apply (suite {suite.name!r}); skipped")
     return [n for n in entries if n in own]
 
 
@@ -360,7 +363,7 @@ def run_sweep(
 
     if backend == "local":
         plans = [(env_id, names, budget, tuple(seeds), str(work)) for env_id, names in todo]
-        _run_local([], workers, finished, taken, plans, planned)
+        _run_local(plans, planned, workers, finished, taken)
     else:
         specs = []
         for env_id, names in todo:  # references in this process, then every job on Ray
@@ -441,58 +444,47 @@ def _guarded_task(task: tuple[str, Any]) -> tuple[Any, str | None]:
 _ORDER = {"controller": 0, "learned": 1}
 """Jobs start in this order of their entry's kind (the rest after), so that the sweep does not
 end on one long job beside an idle worker: a controller's evaluation can be the longest job of
-a quick sweep (the truck's preview NMPC solves an NLP at every step: in a quick sweep measured
-from a fresh clone it started after every learned job and ran alone for its last two minutes),
-and at the full budget the learned jobs, which then take far longer, follow within minutes."""
+a quick sweep (the truck's preview NMPC solves an NLP at every step), and at the full budget
+the learned jobs, which then take far longer, follow the controllers within minutes."""
 
 
 def _run_local(
-    specs: Sequence[JobSpec],
+    plans: Sequence[PlanArgs],
+    planned: Callable[[str, EnvPlan | None, str | None], list[JobSpec]],
     workers: int,
     finished: Callable[[JobSpec, dict[str, Any] | None, str | None], None],
     taken: Callable[[JobSpec], bool] = lambda spec: False,
-    plans: Sequence[PlanArgs] = (),
-    planned: Callable[[str, EnvPlan | None, str | None], list[JobSpec]] | None = None,
 ) -> None:
-    """Run ``specs`` and the jobs of ``plans`` in this process (``workers == 1``) or on a
+    """Plan every env of ``plans`` and run its jobs, in this process (``workers == 1``) or on a
     spawn pool whose workers die with this process.
 
     Each of ``plans`` (the arguments of :func:`plan_env`) is one task on the workers, ahead of
     every job; when it ends, ``planned(env_id, plan, error)`` records it and returns the jobs
-    to add to the queue. Jobs are
-    handed out one at a time as workers free up, in the order of :data:`_ORDER`, each after asking
-    ``taken`` (finished meanwhile by another sweep on the store: skipped)."""
+    to queue. Jobs are handed out one at a time as workers free up, in the order of
+    :data:`_ORDER` (then as queued), each after asking ``taken`` (finished meanwhile by
+    another sweep on the store: skipped)."""
     todo_plans = list(plans)
-    queue: list[tuple[int, int, JobSpec]] = []  # (kind order, arrival, spec), kept sorted
-    arrival = 0
-
-    def add(new: Sequence[JobSpec]) -> None:
-        nonlocal arrival
-        for spec in new:
-            order = _ORDER.get(get_entry(spec.entry, spec.env_id).kind, len(_ORDER))
-            queue.append((order, arrival, spec))
-            arrival += 1
-        queue.sort(key=lambda t: t[:2])
+    queue: list[tuple[int, int, JobSpec]] = []  # a heap of (kind order, arrival, spec)
+    arrival = itertools.count()
 
     def next_task() -> tuple[str, Any] | None:
         if todo_plans:
             return ("plan", todo_plans.pop(0))
         while queue:
-            spec = queue.pop(0)[2]
+            spec = heapq.heappop(queue)[2]
             if not taken(spec):
                 return ("job", spec)
         return None
 
     def ended(task: tuple[str, Any], result: Any, error: str | None) -> None:
         kind, item = task
-        if kind == "plan":
-            if planned is None:
-                raise ValueError("plans need a planned callback")
-            add(planned(item[0], result, error))
-        else:
+        if kind == "job":
             finished(item, result, error)
+            return
+        for spec in planned(item[0], result, error):
+            order = _ORDER.get(get_entry(spec.entry, spec.env_id).kind, len(_ORDER))
+            heapq.heappush(queue, (order, next(arrival), spec))
 
-    add(specs)
     if workers == 1:
         while (task := next_task()) is not None:
             ended(task, *_guarded_task(task))
