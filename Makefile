@@ -30,8 +30,12 @@ test: $(STAMP)
 leaderboard: $(STAMP)
 	$(VENV)/bin/ocp-envs leaderboard --budget quick --resume
 
+# a long run (tens of core-hours): every finished job also lands in leaderboards/full-store/,
+# one file per job, so that a machine that keeps nothing loses nothing committed; rerun
+# (on the revision the dump's jobs name) to continue it
 leaderboard-full: $(STAMP)
-	$(VENV)/bin/ocp-envs leaderboard --budget full --resume --report-dir leaderboards
+	$(VENV)/bin/ocp-envs leaderboard --budget full --resume --db results-full.sqlite \
+		--dump leaderboards/full-store --report-dir leaderboards
 
 # every estimator on every identification experiment (3 seeds, basins of 20 guesses)
 leaderboard-identification: $(STAMP)

@@ -12,6 +12,8 @@
 - ``evaluate``: score your own policy (``--policy module:factory`` or ``--sb3 model.zip``) on an
   env's leaderboard episodes, optionally into a results store (:mod:`leaderboards.submit`);
 - ``report``: render the report of a results store without running anything;
+- ``store dump`` / ``store load``: a results store as a folder of per-job files and back, to
+  carry a long sweep from one machine to the next (:meth:`leaderboards.store.ResultsStore.dump`);
 - ``leaderboard``: run the sweep of :mod:`leaderboards.sweep`, score every entry, write the
   report.
 """
@@ -281,6 +283,7 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
         address=args.address,
         seeds=seeds,
         work_dir=args.work_dir,
+        dump=args.dump,
     )
     command = "ocp-envs " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     readme, index, scores = render(
@@ -438,6 +441,31 @@ def _cmd_identification_leaderboard(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_store(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from leaderboards.store import ResultsStore
+
+    if args.action == "dump":
+        if "://" not in args.db and not Path(args.db).is_file():
+            raise ValueError(f"--db {args.db!r}: no such results file")
+        store = ResultsStore(args.db)
+        try:
+            n = store.dump(args.folder)
+        finally:
+            store.close()
+        print(f"{args.folder}: {n['written']} job file(s) written, {n['kept']} already there")
+    else:
+        store = ResultsStore(args.db)
+        try:
+            added = store.load(args.folder)
+            total = len(store.done_jobs())
+        finally:
+            store.close()
+        print(f"{args.db}: {added} job(s) loaded from {args.folder}, {total} finished in all")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ocp-envs", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -588,6 +616,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--report-dir", default="leaderboard-report", help="where README.md goes")
     p.add_argument("--budget-note", default="as stored", help="the budget line of the header")
     p.set_defaults(func=_cmd_report)
+    p = sub.add_parser(
+        "store", help="dump a results store into a folder of per-job files, or load one"
+    )
+    p.add_argument("action", choices=("dump", "load"))
+    p.add_argument("folder", help="the dump's folder (dump: created if needed)")
+    p.add_argument("--db", required=True, help="results file or SQLAlchemy URL")
+    p.set_defaults(func=_cmd_store)
     p = sub.add_parser("leaderboard", help="run the sweep, score every entry, write the report")
     p.add_argument(
         "--budget",
@@ -620,6 +655,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--report-dir", help="where README.md, index.html, figures go (default leaderboard-BUDGET)"
     )
     p.add_argument("--export", help="also export the episode rows to this .csv or .json")
+    p.add_argument(
+        "--dump",
+        metavar="FOLDER",
+        help="carry the sweep across machines: load this store dump into --db first, and write "
+        "every finished job into it as it lands (commit the folder; see `ocp-envs store`)",
+    )
     p.set_defaults(func=_cmd_leaderboard)
     return parser
 

@@ -13,6 +13,12 @@ busy timeout): a job that the other sweep has finished is not written twice. An 
 WAL mode has ``-wal`` and ``-shm`` files beside it while it is open (and after a killed run,
 until the next open): copy the three together, or open and close it first.
 
+A store also travels as a folder of small files (:meth:`ResultsStore.dump`,
+:meth:`ResultsStore.load`; ``ocp-envs store dump|load``): one gzipped JSON file per finished
+job, written once and never changed. A long sweep split over machines that keep nothing (its
+store in a temporary folder) is so committed job by job and resumed from a fresh store loaded
+from the folder.
+
 Tables: ``meta`` (schema version, who made the file), ``jobs``, ``episodes``, ``curves``,
 ``trajectories``, ``refs`` (certified optima). A file that is not SQLite, or a database without
 this project's ``meta`` row, is refused with a clear error instead of being written over; so is
@@ -24,9 +30,12 @@ a :class:`StoreError` that names the file and what was being done.
 from __future__ import annotations
 
 import csv
+import gzip
+import hashlib
 import json
 import platform
 import random
+import re
 import time
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -36,10 +45,11 @@ from typing import Any
 import sqlalchemy as sa
 from sqlalchemy.exc import DBAPIError, IntegrityError, OperationalError
 
-from ocp_envs.provenance import write_json_atomic
+from ocp_envs.provenance import write_bytes_atomic, write_json_atomic
 
 SCHEMA_VERSION = 1
 MAGIC = "ocp-envs results"
+DUMP_FORMAT = 1  # the layout of ResultsStore.dump's folder
 
 metadata = sa.MetaData()
 
@@ -170,6 +180,20 @@ def _describe(key: str, value: Any) -> str:
     if isinstance(value, list):
         return ", ".join(map(str, value)) or "none"
     return repr(value) if isinstance(value, str) else str(value)
+
+
+def _gz_json(data: Any) -> bytes:
+    """``data`` as gzipped JSON, byte for byte the same for the same data (sorted keys, no
+    time stamp in the gzip header), so that a job's file does not change when dumped again."""
+    text = json.dumps(data, sort_keys=True, allow_nan=True, separators=(",", ":"))
+    return gzip.compress(text.encode("utf-8"), mtime=0)
+
+
+def _dump_name(key: str) -> str:
+    """A file name for the job or env ``key``: its characters outside ``[A-Za-z0-9._=-]`` made
+    ``_``, with 8 hex digits of its hash so that two keys never share a file."""
+    safe = re.sub(r"[^A-Za-z0-9._=-]+", "_", key)
+    return f"{safe}-{hashlib.sha256(key.encode('utf-8')).hexdigest()[:8]}.json.gz"
 
 
 class ResultsStore:
@@ -548,3 +572,142 @@ class ResultsStore:
                     w.writeheader()
                     w.writerows(rows)
         return path
+
+    # ---- a store as a folder of files ---------------------------------------------------------
+    def dump(self, directory: str | Path, jobs: Iterable[str] | None = None) -> dict[str, int]:
+        """Write this store into ``directory`` as files: ``meta.json`` (format, schema, the
+        sweep's arguments), ``refs/<env>.json.gz`` (each env's certified-optimum record) and
+        ``jobs/<job>.json.gz`` (one per finished job: its row, its episode rows, its learning
+        curve and its sample trajectory); ``jobs``: only those job keys (a sweep dumps each job
+        as it is written), else every job.
+
+        A job's file is written once: dumping again (after a resume has finished more jobs)
+        adds the new jobs' files and rewrites ``meta.json`` and the refs (their planning time
+        grows with each resume), so that the folder can be committed to git job by job. A
+        folder that holds another sweep, or a job file with other content than this store's
+        job of that key, is refused before anything is written. Returns the number of job
+        files written and of those already there."""
+        directory = Path(directory)
+        if directory.exists() and not directory.is_dir():
+            raise StoreError(f"dump folder {directory} is a file; give a folder")
+        sweep = self.sweep_args()
+        old = self._dump_meta(directory) if (directory / "meta.json").is_file() else None
+        if old is not None and old.get("sweep") != sweep:
+            raise StoreError(
+                f"{directory} holds a dump of another sweep (stored {old.get('sweep')}, this "
+                f"store's {sweep}); dump into another folder"
+            )
+        keys = sorted(self.done_jobs()) if jobs is None else list(jobs)
+        files = {
+            directory / "jobs" / _dump_name(key): _gz_json(self._job_record(key)) for key in keys
+        }
+        clash = [p for p, b in files.items() if p.is_file() and p.read_bytes() != b]
+        if clash:
+            raise StoreError(
+                f"{directory} holds {len(clash)} job file(s) with other rows than this store's "
+                f"job of that key (first: {clash[0].name}): a dump of another run; dump into "
+                "another folder"
+            )
+        (directory / "jobs").mkdir(parents=True, exist_ok=True)
+        (directory / "refs").mkdir(exist_ok=True)
+        written = 0
+        for path, data in files.items():
+            if not path.is_file():
+                write_bytes_atomic(path, data)
+                written += 1
+        for env_id, ref in self.references().items():
+            objective = ref.pop("objective")
+            data = _gz_json({"env_id": env_id, "objective": objective, "data": ref})
+            path = directory / "refs" / _dump_name(env_id)
+            if not path.is_file() or path.read_bytes() != data:
+                write_bytes_atomic(path, data)
+        meta = {"format": DUMP_FORMAT, "schema_version": SCHEMA_VERSION, "sweep": sweep}
+        write_json_atomic(directory / "meta.json", meta, indent=1)
+        return {"written": written, "kept": len(files) - written}
+
+    def _job_record(self, key: str) -> dict[str, Any]:
+        """All that the store holds of job ``key``, as :meth:`write_job` takes it."""
+        with self._guard(f"read job {key}"), self.engine.connect() as con:
+            job = con.execute(sa.select(jobs_t).where(jobs_t.c.job_key == key)).first()
+            if job is None:
+                raise StoreError(f"{self.where} holds no finished job {key!r}")
+            e, c, t = episodes_t.c, curves_t.c, trajectories_t.c
+            episodes = con.execute(
+                sa.select(episodes_t)
+                .where(e.job_key == key)
+                .order_by(e.split, e.train_seed, e.episode_seed)
+            )
+            curve = con.execute(
+                sa.select(c.env_steps, c.objective).where(c.job_key == key).order_by(c.env_steps)
+            )
+            raw = con.execute(sa.select(t.data).where(t.job_key == key)).scalar()
+            traj = None if raw is None else self._json(raw, f"the trajectory of {key}")
+            return {
+                "job": dict(job._mapping),
+                "episodes": [{k: v for k, v in r._mapping.items() if k != "id"} for r in episodes],
+                "curve": [[int(s), j] for s, j in curve],
+                "trajectory": traj,
+            }
+
+    @staticmethod
+    def _dump_meta(directory: Path) -> dict[str, Any]:
+        path = directory / "meta.json"
+        try:
+            meta = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise StoreError(f"{path} cannot be read as a store dump's meta.json ({exc})") from exc
+        if not isinstance(meta, dict) or meta.get("format") != DUMP_FORMAT:
+            raise StoreError(
+                f"{path}: dump format {meta.get('format') if isinstance(meta, dict) else meta!r}"
+                f", this ocp-envs reads format {DUMP_FORMAT}"
+            )
+        if meta.get("schema_version") != SCHEMA_VERSION:
+            raise StoreError(
+                f"{path}: schema version {meta.get('schema_version')}, this ocp-envs reads "
+                f"version {SCHEMA_VERSION}"
+            )
+        return meta
+
+    def load(self, directory: str | Path) -> int:
+        """Add a folder written by :meth:`dump` to this store: its sweep's arguments (refused
+        when this store holds another sweep), the refs this store does not have yet, and each
+        job this store does not have yet, each in one transaction as a sweep writes it. A
+        resume then continues the sweep. Returns the number of jobs added."""
+        directory = Path(directory)
+        if not (directory / "meta.json").is_file():
+            raise StoreError(f"{directory} is not a store dump (no meta.json in it)")
+        meta = self._dump_meta(directory)
+        sweep = meta.get("sweep")
+        mine = self.sweep_args()
+        if mine is not None and sweep is not None and mine != sweep:
+            raise StoreError(
+                f"{self.where} holds a sweep with other arguments than the dump {directory} "
+                f"({mine} against {sweep}); load it into another --db"
+            )
+        records = []
+        for kind in ("refs", "jobs"):
+            for path in sorted((directory / kind).glob("*.json.gz")):
+                try:
+                    records.append((kind, path, json.loads(gzip.decompress(path.read_bytes()))))
+                except (OSError, ValueError, EOFError) as exc:
+                    raise StoreError(f"{path} is damaged ({exc}); nothing was loaded") from exc
+        if sweep is not None and mine is None:
+            with self._guard("record the sweep's arguments"), self._transaction() as con:
+                con.execute(meta_t.delete().where(meta_t.c.key == "sweep"))
+                con.execute(meta_t.insert(), [{"key": "sweep", "value": json.dumps(sweep)}])
+        have = set(self.references())
+        added = 0
+        for kind, path, rec in records:
+            try:
+                if kind == "refs":
+                    if rec["env_id"] not in have:
+                        self.write_reference(rec["env_id"], rec["objective"], rec["data"])
+                    continue
+                curve = [(int(s), float(j)) for s, j in rec["curve"]]
+                added += self.write_job(rec["job"], rec["episodes"], curve, rec["trajectory"])
+            except (KeyError, TypeError) as exc:
+                raise StoreError(
+                    f"{path} is not a job or ref record of a store dump (missing {exc}); "
+                    f"the {added} job(s) before it were loaded"
+                ) from exc
+        return added

@@ -45,7 +45,7 @@ import numpy as np
 from baselines.rl.algorithms import BUDGETS
 from leaderboards.entries import EntryContext, all_entry_names, get_entry
 from leaderboards.evaluate import EVAL_SEEDS, run_batch, run_episode
-from leaderboards.store import ResultsStore, machine
+from leaderboards.store import ResultsStore, StoreError, machine
 from ocp_envs.provenance import git_revision, utc_now, versions
 
 BACKENDS = ("local", "ray")
@@ -300,9 +300,14 @@ def run_sweep(
     seeds: Sequence[int] = EVAL_SEEDS,
     work_dir: str | Path = "runs",
     log: Callable[[str], None] = print,
+    dump: str | Path | None = None,
 ) -> ResultsStore:
     """Run every job not yet in ``db``; returns the store. Raises if a job failed (after
-    writing all the others)."""
+    writing all the others).
+
+    ``dump``: a folder of :meth:`ResultsStore.dump` that carries the sweep across machines:
+    what it holds is loaded into ``db`` first (a resume then skips those jobs), and every
+    reference record and finished job is written into it as it lands in the store."""
     from ocp_envs.registry import get_info
 
     if budget not in BUDGETS:
@@ -319,6 +324,8 @@ def run_sweep(
             if name not in known:
                 raise ValueError(f"unknown entry or algorithm {name!r}; known: {', '.join(known)}")
     store = ResultsStore(db)
+    if dump is not None and (Path(dump) / "meta.json").is_file():
+        log(f"{store.load(dump)} finished job(s) loaded from {dump}")
     # checked against (and recorded in) the store before anything is computed
     done = store.claim_sweep(sweep_args(env_ids, entries, budget, seeds), resume)
     work = Path(work_dir).resolve()
@@ -334,6 +341,17 @@ def run_sweep(
     log(f"{n_jobs} jobs to run ({len(done)} already done) on {backend} with {workers} workers")
     failures: list[str] = []
 
+    def dumped(keys: Sequence[str]) -> None:
+        if dump is None:
+            return
+        try:
+            store.dump(dump, keys)
+        except (OSError, StoreError) as exc:  # the store has it: `ocp-envs store dump` redoes it
+            failures.append(f"dump into {dump}: {exc}")
+            log(f"  FAILED dump into {dump}: {exc}")
+
+    dumped([])
+
     def finished(spec: JobSpec, result: dict[str, Any] | None, error: str | None) -> None:
         if error is not None:
             failures.append(f"{spec.key}: {error}")
@@ -346,6 +364,7 @@ def run_sweep(
             return
         js = [e["objective"] for e in result["episodes"] if e["split"] == "nominal"]
         log(f"  done {spec.key}: mean J = {np.mean(js):.7f}")
+        dumped([spec.key])
 
     def taken(spec: JobSpec) -> bool:
         if store.has_job(spec.key):
@@ -359,6 +378,7 @@ def run_sweep(
             log(f"  FAILED {env_id} (references): {error.strip().splitlines()[-1]}")
             return []
         _record(store, result, log)
+        dumped([])
         return [s for s in result.specs if s.key not in done]
 
     if backend == "local":

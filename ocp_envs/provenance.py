@@ -1,5 +1,5 @@
 """Where a result came from: the git revision and the versions of what computed it, the UTC
-time it was made, and the atomic JSON write that stores it (the one implementation of each: the
+time it was made, and the atomic file write that stores it (the one implementation of each: the
 trainer, the certified-reference cache and the leaderboard use these)."""
 
 from __future__ import annotations
@@ -57,23 +57,17 @@ def utc_now() -> str:
     return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
 
 
-def write_json_atomic(
-    path: str | Path, data: Any, *, indent: int | None = 2, allow_nan: bool = False
-) -> Path:
-    """Write ``data`` as JSON to ``path`` through a temporary file in the same folder, flushed
-    to disk, then ``os.replace``: readers see the old file, no file, or the complete new one,
-    never a partial one, and a killed writer leaves no temporary file behind.
-
-    ``allow_nan=False`` (the default) writes strict JSON: a NaN or infinity raises
-    ``ValueError`` before the file is touched. The file gets mode 0644 (``mkstemp`` makes it
-    private). Returns ``path``."""
+def write_bytes_atomic(path: str | Path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` through a temporary file in the same folder, flushed to
+    disk, then ``os.replace``: readers see the old file, no file, or the complete new one,
+    never a partial one, and a killed writer leaves no temporary file behind. The file gets
+    mode 0644 (``mkstemp`` makes it private). Returns ``path``."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         os.chmod(tmp, 0o644)
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            json.dump(data, f, indent=indent, allow_nan=allow_nan)
-            f.write("\n")
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
@@ -82,3 +76,14 @@ def write_json_atomic(
             os.unlink(tmp)
         raise
     return path
+
+
+def write_json_atomic(
+    path: str | Path, data: Any, *, indent: int | None = 2, allow_nan: bool = False
+) -> Path:
+    """Write ``data`` as JSON to ``path`` atomically (:func:`write_bytes_atomic`).
+
+    ``allow_nan=False`` (the default) writes strict JSON: a NaN or infinity raises
+    ``ValueError`` before the file is touched. Returns ``path``."""
+    text = json.dumps(data, indent=indent, allow_nan=allow_nan) + "\n"
+    return write_bytes_atomic(path, text.encode("utf-8"))

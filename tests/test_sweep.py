@@ -213,6 +213,91 @@ def test_export_round_trip(tmp_path, reference_store):
         reference_store.export(tmp_path / "r.txt")
 
 
+def _tables(store: ResultsStore) -> tuple:
+    """Everything a sweep writes, provenance and timings included (row ids excluded)."""
+    eps = [{k: v for k, v in e.items() if k != "id"} for e in store.episodes()]
+    curves = [{k: v for k, v in c.items() if k != "id"} for c in store.curves()]
+    return eps, store.jobs(), curves, store.trajectories(), store.references(), store.sweep_args()
+
+
+def test_store_dump_and_load_round_trip_exactly(tmp_path, reference_store):
+    with (
+        sqlite3.connect(reference_store.url.removeprefix("sqlite:///")) as a,
+        sqlite3.connect(tmp_path / "src.sqlite") as b,
+    ):
+        a.backup(b)  # a copy that includes what is still in the -wal file
+    src = ResultsStore(tmp_path / "src.sqlite")
+    # one job with a learning curve, as a learned entry's job has (the sweep here has none)
+    job = {**src.jobs()[0], "job_key": "curve-job", "entry": "ppo-like"}
+    src.write_job(job, [], [(100, 0.25), (200, 0.5)], {"t": [0.0, 1.0], "x": [[1.0], [2.0]]})
+    assert src.dump(tmp_path / "dump") == {"written": len(src.jobs()), "kept": 0}
+    names = sorted(p.name for p in (tmp_path / "dump" / "jobs").iterdir())
+    assert len(names) == len(src.jobs()) and all(n.endswith(".json.gz") for n in names)
+
+    dst = ResultsStore(tmp_path / "dst.sqlite")
+    assert dst.load(tmp_path / "dump") == len(src.jobs())
+    assert _tables(dst) == _tables(src)
+    assert rows(dst) == rows(reference_store)
+    # loading again adds nothing; dumping the loaded store again rewrites no job file
+    before = {n: (tmp_path / "dump" / "jobs" / n).read_bytes() for n in names}
+    assert dst.load(tmp_path / "dump") == 0
+    assert dst.dump(tmp_path / "dump") == {"written": 0, "kept": len(names)}
+    assert {n: (tmp_path / "dump" / "jobs" / n).read_bytes() for n in names} == before
+
+
+def test_a_sweep_resumes_from_a_partial_dump_with_the_same_rows(tmp_path, reference_store):
+    """The long-sweep workflow across machines: the finished jobs committed as a dump, loaded
+    into a fresh store on another machine (`--dump`), the rest run by --resume and dumped."""
+    dump = tmp_path / "dump"
+    reference_store.dump(dump)
+    jobs = sorted((dump / "jobs").iterdir())
+    for p in jobs[: len(jobs) // 2]:  # the jobs the first machine did not get to
+        p.unlink()
+    kept = len(jobs) - len(jobs) // 2
+    db = tmp_path / "fresh.sqlite"
+    out = subprocess.run(
+        _cli(db, tmp_path, "--resume", "--dump", str(dump)), capture_output=True, text=True,
+        check=True,
+    ).stdout  # fmt: skip
+    assert f"{kept} finished job(s) loaded from {dump}" in out
+    assert f"({kept} already done)" in out
+    assert rows(ResultsStore(db)) == rows(reference_store)
+    # every job is in the dump again, and a store loaded from it alone has every row
+    assert sorted(p.name for p in (dump / "jobs").iterdir()) == [p.name for p in jobs]
+    out = subprocess.run(
+        [sys.executable, "-m", "leaderboards.cli", "store", "load", str(dump), "--db",
+         str(tmp_path / "again.sqlite")],
+        capture_output=True, text=True, check=True,
+    ).stdout  # fmt: skip
+    assert f"{len(jobs)} job(s) loaded" in out
+    assert rows(ResultsStore(tmp_path / "again.sqlite")) == rows(reference_store)
+
+
+def test_dump_and_load_refuse_another_sweep_and_damaged_files(tmp_path, reference_store):
+    reference_store.dump(tmp_path / "dump")
+    other = ResultsStore(tmp_path / "other.sqlite")
+    other.claim_sweep({"budget": "full", "seeds": [7]}, resume=False)
+    with pytest.raises(StoreError, match="dump of another sweep"):
+        other.dump(tmp_path / "dump")
+    with pytest.raises(StoreError, match="other arguments than the dump"):
+        other.load(tmp_path / "dump")
+    with pytest.raises(StoreError, match="not a store dump"):
+        other.load(tmp_path)
+    victim = sorted((tmp_path / "dump" / "jobs").iterdir())[0]
+    victim.write_bytes(victim.read_bytes()[:20])
+    fresh = ResultsStore(tmp_path / "fresh.sqlite")
+    with pytest.raises(StoreError, match=f"{victim.name} is damaged"):
+        fresh.load(tmp_path / "dump")
+    assert fresh.done_jobs() == set()
+    # a job file that differs from the store's job of that key: another run's, refused
+    with pytest.raises(StoreError, match="other rows than this store's"):
+        reference_store.dump(tmp_path / "dump")
+    from leaderboards.cli import main
+
+    assert main(["store", "dump", str(tmp_path / "d2"), "--db", str(tmp_path / "no.sqlite")]) == 2
+    assert not (tmp_path / "no.sqlite").exists() and not (tmp_path / "d2").exists()
+
+
 def test_html_report_opens_in_headless_chromium(tmp_path, reference_store):
     readme, index, scores = render(reference_store, tmp_path / "rep", "test", "quick")
     text = readme.read_text()
