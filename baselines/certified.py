@@ -9,11 +9,16 @@ optimum of exactly the objective the env rewards:
 - the hydraulic rig envs: the rig's episode NLP (:class:`baselines.hydraulic_rig.EpisodeNLP`,
   multiple shooting on the env's compiled one-step map, the leaderboard's reference), warm-started
   from a rollout of the feedforward + feedback controller: the generic transcriptions do not
-  converge in reasonable time on the rig's non-smooth map;
+  converge in reasonable time on the rig's non-smooth map (the rig's own solve path,
+  :func:`baselines.hydraulic_rig.episode_optimum.certify_episode`);
 - the Manutec r3 envs: MinEnergy, Obstacle and Reach are generic (multiple shooting on the
   env's map: the closed form by the RK4 that equals MuJoCo's); MinTime, whose episode ends
   when the target is reached, by :func:`baselines.manutec_r3.episode_references` (the fewest
-  control steps that reach the target ball).
+  control steps that reach the target ball; the robot's own solve path,
+  :func:`baselines.manutec_r3.episode_optimum.certify_min_time`).
+
+A plant's own solve path fills a :class:`SolveRun` and is judged by the same verdict as the
+generic one; :func:`_plant_solve_path` is the one place that says which env takes which.
 
 It is certified three ways, all recorded in the :class:`Reference`:
 
@@ -314,9 +319,13 @@ def episode_optima(
 
 
 # ---- the outcome of one solve, before the verdict ------------------------------------------------
+# SolveRun, SolveClock and the helpers below are public for the plants' own solve paths
+# (baselines.hydraulic_rig.episode_optimum.certify_episode, baselines.manutec_r3's
+# certify_min_time), which fill a SolveRun that the same verdict judges.
 @dataclass
-class _Run:
-    """What a solve path found (filled by ``_solve_*``, judged by ``_verdict``)."""
+class SolveRun:
+    """What a solve path found (filled by the generic path or a plant's, judged by
+    ``_verdict``)."""
 
     method: str = ""
     objective: float = math.nan
@@ -345,7 +354,7 @@ class _Run:
     min_violation: tuple[float, str, int] | None = None  # (violation, status, iterations)
 
 
-class _Clock:
+class SolveClock:
     """The time limit of a solve: the deadlines of its phases, and progress lines."""
 
     def __init__(self, time_limit: float | None, progress: Callable[[str], None] | None):
@@ -365,7 +374,8 @@ class _Clock:
             self._progress(f"[{time.monotonic() - self.t0:6.1f} s] {text}")
 
 
-def _rel_gap(a: float, b: float) -> float:
+def rel_gap(a: float, b: float) -> float:
+    """``|a - b|`` relative to the larger of ``|a|``, ``|b|`` and 1e-9."""
     return abs(a - b) / max(abs(a), abs(b), 1e-9)
 
 
@@ -373,7 +383,8 @@ def _replay_tol_ok(objective: float, replayed: float) -> bool:
     return abs(replayed - objective) <= REPLAY_RTOL * max(abs(objective), 1e-9)
 
 
-def _converged(status: str) -> bool:
+def ipopt_converged(status: str) -> bool:
+    """Ipopt's status says it converged (to its tolerance or its acceptable level)."""
     return status.startswith(("Solve_Succeeded", "Solved_To_Acceptable_Level"))
 
 
@@ -400,9 +411,9 @@ def collocation_elements(problem: Any, n_intervals: int, budget: int) -> int | N
 
 
 def _solve_generic(
-    env: gym.Env, seed: int, solver: str, clock: _Clock, mon: SolveMonitor, budget: int
-) -> _Run:
-    run = _Run()
+    env: gym.Env, seed: int, solver: str, clock: SolveClock, mon: SolveMonitor, budget: int
+) -> SolveRun:
+    run = SolveRun()
     problem = env.unwrapped.problem
     run.sign = problem.task.sign
     _, info = env.reset(seed=seed)
@@ -420,7 +431,7 @@ def _solve_generic(
     _take_solution(run, sol, mon)
     run.iterations = mon.iterations
     if not sol.success:
-        _diagnose(run, clock, mon)
+        diagnose(run, clock, mon)
         return run
     clock.say("replaying the controls in the env")
     run.replayed = replay(env, sol.u, seed)
@@ -452,7 +463,7 @@ def _solve_generic(
     return run
 
 
-def _take_solution(run: _Run, sol: OCPSolution, mon: SolveMonitor) -> None:
+def _take_solution(run: SolveRun, sol: OCPSolution, mon: SolveMonitor) -> None:
     run.method = sol.method
     run.objective = sol.objective
     run.controls = np.asarray(sol.u, dtype=float)
@@ -461,18 +472,19 @@ def _take_solution(run: _Run, sol: OCPSolution, mon: SolveMonitor) -> None:
     run.violation = sol.violation
     run.solve_seconds = sol.wall_time
     run.message = sol.message
-    run.stopped = _stopped_by(sol.status)
+    run.stopped = stopped_by(sol.status)
 
 
-def _take_check(run: _Run, csol: OCPSolution, mon: SolveMonitor) -> None:
+def _take_check(run: SolveRun, csol: OCPSolution, mon: SolveMonitor) -> None:
     run.check_value = csol.objective
     run.check_status = csol.status
     run.check_converged = bool(csol.success)
-    run.check_stopped = _stopped_by(csol.status) is not None
-    run.check_gap = _rel_gap(csol.objective, run.objective)
+    run.check_stopped = stopped_by(csol.status) is not None
+    run.check_gap = rel_gap(csol.objective, run.objective)
 
 
-def _stopped_by(status: str) -> str | None:
+def stopped_by(status: str) -> str | None:
+    """``"time"`` or ``"iterations"``: the limit that stopped a solve with this Ipopt status."""
     if status == "Maximum_WallTime_Exceeded":
         return "time"
     if status == "Maximum_Iterations_Exceeded":
@@ -480,7 +492,7 @@ def _stopped_by(status: str) -> str | None:
     return None
 
 
-def _diagnose(run: _Run, clock: _Clock, mon: SolveMonitor) -> None:
+def diagnose(run: SolveRun, clock: SolveClock, mon: SolveMonitor) -> None:
     """After a solve that stopped without converging, far from feasible: the minimum-violation
     solve of the same NLP (if the last monitored solve is the failing one and time is left)."""
     if mon.last is None or run.solver_status == "Infeasible_Problem_Detected":
@@ -502,164 +514,13 @@ def _diagnose(run: _Run, clock: _Clock, mon: SolveMonitor) -> None:
         mon.max_iter = limit
 
 
-# ---- the hydraulic rig: its episode NLP on the env's compiled step -------------------------------
-def _solve_rig(env: gym.Env, seed: int, max_iter: int | None, clock: _Clock) -> _Run:
-    from baselines.hydraulic_rig import (
-        EpisodeNLP,
-        FeedforwardFeedback,
-        ProportionalLoop,
-        rig_parameters_of,
-    )
-
-    run = _Run(method="rig episode NLP (multiple shooting on the env's step)/ipopt")
-    rig = env.unwrapped
-    N = rig.problem.task.n_steps
-    _, info = env.reset(seed=seed)
-    x0, pvec = rig.state, rig.parameters.as_array().copy()
-    ref = rig.reference_grid[: N + 1]
-    clock.say(f"initial guess: a rollout of the feedforward + feedback controller ({N} steps)")
-    guess = rollout(env, FeedforwardFeedback(rig_parameters_of(info["parameters"])), seed, True)
-    ug, xs = guess.controls, guess.states
-    cap = max_iter if max_iter is not None else 60  # EpisodeNLP's (the leaderboard's) cap
-    clock.say("timing the episode NLP's iterations (a 3-iteration build and solve)")
-    probe = EpisodeNLP(env, jit=False, max_iter=3)
-    t_build = probe.build_seconds
-    timing = probe.solve(x0, pvec, ref, ug, xs)  # its set-up counts: a cautious estimate
-    t_it = max(timing["seconds"] / max(timing["iterations"], 1), 1e-3)
-
-    def nlp_within(share: float, label: str) -> tuple[Any, bool]:
-        fit = int((clock.left(share) - t_build) / t_it)
-        n_it = min(cap, fit)
-        if n_it < 1:
-            return None, True
-        clock.say(
-            f"{label}: building the episode NLP ({6 * N} variables, at most {n_it} iterations"
-            f"{'' if n_it == cap else ', as many as fit in the time limit'}; ~{t_it:.2f} s each)"
-        )
-        return EpisodeNLP(env, jit=False, max_iter=n_it), n_it < cap
-
-    nlp, time_capped = nlp_within(SOLVE_SHARE, "solving")
-    if nlp is None:
-        run.stopped, run.solver_status = "time", "Maximum_WallTime_Exceeded"
-        run.message = f"one iteration takes {t_it:.2f} s: no time left for the solve"
-        return run
-    sol = nlp.solve(x0, pvec, ref, ug, xs)
-    run.objective, run.controls = sol["objective"], sol["u"]
-    run.solver_status, run.iterations = sol["status"], sol["iterations"]
-    run.solve_seconds, run.converged = sol["seconds"], _converged(sol["status"])
-    run.message = f"{sol['status']}, {sol['iterations']} it, {sol['seconds']:.2f} s"
-    clock.say(f"episode NLP: {run.message}, J = {run.objective:.10g}")
-    if not run.converged:
-        if sol["status"] == "Maximum_Iterations_Exceeded":
-            run.stopped = "time" if time_capped else "iterations"
-        return run
-    clock.say("replaying the controls in the env")
-    run.replayed = replay(env, run.controls, seed)
-    run.check = "restart cross-check (the episode NLP from a P-loop rollout)"
-    run.check_tol = RESTART_RTOL
-    clock.say("cross-check: initial guess from a rollout of the proportional loop")
-    p_loop = rollout(env, ProportionalLoop(), seed, states=True)
-    up = p_loop.controls
-    nlp2, capped = (nlp, False)
-    if clock.left() < t_it * nlp.max_iter:  # the same NLP might not finish in the time left
-        nlp2, capped = nlp_within(1.0, "cross-check")
-    if nlp2 is None:
-        run.check_status, run.check_stopped = "Maximum_WallTime_Exceeded", True
-        return run
-    chk = nlp2.solve(x0, pvec, ref, up, p_loop.states)
-    run.iterations += chk["iterations"]
-    run.check_value, run.check_status = chk["objective"], chk["status"]
-    run.check_converged = _converged(chk["status"])
-    run.check_stopped = chk["status"] == "Maximum_Iterations_Exceeded" and capped
-    run.check_gap = _rel_gap(chk["objective"], run.objective)
-    clock.say(f"cross-check: {chk['status']}, {chk['iterations']} it, J = {chk['objective']:.10g}")
-    return run
-
-
-# ---- the Manutec r3: its episode optimum on the Pinocchio model ----------------------------------
-def _solve_min_time(
-    env: gym.Env,
-    env_id: str,
-    env_kwargs: dict[str, Any],
-    seed: int,
-    clock: _Clock,
-    mon: SolveMonitor,
-) -> _Run:
-    """The robot's MinTime: the fewest steps to the target ball
-    (:func:`baselines.manutec_r3.episode_references`), cross-checked by its K-step NLP again."""
-    from baselines import manutec_r3 as mr
-
-    u = env.unwrapped
-    run = _Run(method="collocation on the Pinocchio model, replayed in MuJoCo (Radau d = 3)/ipopt")
-    clock.say(
-        "building and solving the episode optimum (min_time; baselines.manutec_r3."
-        "episode_references, NLP building takes seconds)"
-    )
-    t0 = time.perf_counter()
-    try:
-        opt = mr.episode_references(env_id, dict(env_kwargs), [seed])[seed]
-    except RuntimeError as exc:  # MinTime: no converged solve for the step count
-        opt, run.message = None, str(exc)
-    run.solve_seconds = time.perf_counter() - t0
-    run.iterations = mon.iterations
-    # the main solve: the chosen K-step solve
-    if opt is None:
-        main = mon.last[2] if mon.last is not None else None
-    else:
-        main = _chosen_min_time(mon, len(opt.controls))
-    if main is None:  # nothing was solved
-        run.solver_status = "error"
-        return run
-    run.solver_status, run.violation = main.status, main.violation
-    if opt is None or not main.success:
-        run.stopped = _stopped_by(main.status)
-        run.message = run.message or (opt.message if opt is not None else main.message)
-        _diagnose(run, clock, mon)
-        return run
-    run.objective, run.replayed = opt.solver_objective, opt.objective
-    run.controls = np.asarray(opt.controls, dtype=float)
-    run.converged, run.message = True, opt.message
-    if not opt.success:  # the solve converged, its replay in MuJoCo does not certify it
-        run.replay_problem = opt.message
-        return run
-    # cross-check: the same NLP from the transcription's own guess (a simulated constant control)
-    mon.deadline = clock.deadline()
-    _, info = env.reset(seed=seed)
-    q0, qT = np.asarray(info["q0"], dtype=float), np.asarray(info["q_target"], dtype=float)
-    x0 = np.concatenate([q0, np.zeros(3)])
-    p = np.concatenate([[float(info["payload"])], qT])
-    K = len(run.controls)
-    tr = mr.reference_transcription(
-        "min_energy", K, K * u.dt, u.tol, max_iter=mr.MIN_TIME_PROBE_ITER
-    )
-    value = float(np.sum(run.controls**2) * u.dt)  # the energy of the K-step optimum
-    what = f"the {K}-step minimum-energy NLP, energy"
-    run.check = f"restart cross-check ({what} from a simulated constant control)"
-    run.check_tol = RESTART_RTOL
-    clock.say(f"cross-check: {what} again, from a simulated constant control")
-    chk = tr.solve(x0=x0, parameters=p)
-    run.iterations = mon.iterations
-    run.check_value, run.check_status = chk.objective, chk.status
-    run.check_converged = bool(chk.success)
-    run.check_stopped = _stopped_by(chk.status) is not None
-    run.check_gap = _rel_gap(chk.objective, value)
-    return run
-
-
-def _chosen_min_time(mon: SolveMonitor, K: int) -> OCPSolution | None:
-    for _, sol in reversed(mon.history):
-        if sol.success and len(sol.u) == K:
-            return sol
-    return None
-
-
 # ---- the verdict ---------------------------------------------------------------------------------
-def _verdict(run: _Run, clock: _Clock, max_iter: int | None) -> str:
+def _verdict(run: SolveRun, clock: SolveClock, max_iter: int | None) -> str:
     limit = f"the time limit ({clock.limit:g} s)" if clock.limit is not None else "the time limit"
     far = run.violation > FEASIBILITY_TOL
     viol = f", largest constraint violation {run.violation:.3g}" if far else ""
     mv = run.min_violation
-    if mv is not None and _converged(mv[1]) and mv[0] > FEASIBILITY_TOL:
+    if mv is not None and ipopt_converged(mv[1]) and mv[0] > FEASIBILITY_TOL:
         return (
             f"infeasible: {run.solver_status}, largest constraint violation {run.violation:.3g}; "
             "with the dynamics and bounds held, no point brings the inequality constraints' "
@@ -671,7 +532,7 @@ def _verdict(run: _Run, clock: _Clock, max_iter: int | None) -> str:
             "hold together (minimum-violation solve: Infeasible_Problem_Detected)"
         )
     feasible = ""
-    if mv is not None and _converged(mv[1]):
+    if mv is not None and ipopt_converged(mv[1]):
         feasible = f" (a feasible point exists: minimum violation {mv[0]:.1e})"
     if not run.converged:
         if run.stopped == "time":
@@ -712,6 +573,30 @@ def _verdict(run: _Run, clock: _Clock, max_iter: int | None) -> str:
     return "certified"
 
 
+PlantSolvePath = Callable[
+    [gym.Env, str, dict[str, Any], int, "SolveClock", SolveMonitor, "int | None"], "SolveRun"
+]
+"""A plant's own solve path: ``(env, env_id, env_kwargs, seed, clock, monitor, max_iter) ->``
+:class:`SolveRun`, judged by the same verdict as the generic path."""
+
+
+def _plant_solve_path(env: gym.Env) -> PlantSolvePath | None:
+    """The plant's own solve path where the generic one does not serve (module docstring):
+    the rig's episode NLP, the robot's MinTime; ``None``: multiple shooting on the env's map."""
+    from ocp_envs.plants.hydraulic_rig.env import HydraulicRigEnv
+
+    unwrapped = env.unwrapped
+    if isinstance(unwrapped, HydraulicRigEnv):
+        from baselines.hydraulic_rig.episode_optimum import certify_episode
+
+        return certify_episode
+    if getattr(unwrapped, "task_name", None) == "min_time":  # the robot's free final time
+        from baselines.manutec_r3.episode_optimum import certify_min_time
+
+        return certify_min_time
+    return None
+
+
 def solve_reference(
     env_id: str,
     solver: str = "ipopt",
@@ -740,19 +625,15 @@ def solve_reference(
         time_limit = check_number("time_limit", time_limit, 0.0, 1e7, low_open=True)
     if max_iter is not None:
         max_iter = check_int("max_iter", max_iter, 1, 10**7)
-    clock = _Clock(time_limit, progress)
+    clock = SolveClock(time_limit, progress)
     mon = SolveMonitor(clock.deadline(SOLVE_SHARE), max_iter, clock.say)
     clock.say(f"building the env {env_id} {env_kwargs or ''}")
     env = gym.make(env_id, **env_kwargs)
     try:
-        from ocp_envs.plants.hydraulic_rig.env import HydraulicRigEnv
-
-        unwrapped = env.unwrapped
+        path = _plant_solve_path(env)
         with monitoring(mon):
-            if isinstance(unwrapped, HydraulicRigEnv):
-                run = _solve_rig(env, seed, max_iter, clock)
-            elif getattr(unwrapped, "task_name", None) == "min_time":  # the robot's free final time
-                run = _solve_min_time(env, env_id, env_kwargs, seed, clock, mon)
+            if path is not None:
+                run = path(env, env_id, dict(env_kwargs), seed, clock, mon, max_iter)
             else:
                 run = _solve_generic(env, seed, solver, clock, mon, collocation_variables)
         status = _verdict(run, clock, max_iter)

@@ -35,7 +35,12 @@ in round ``k``, the backends' order interleaved as above (no warm-up: each run i
 reports per backend the training steps per second (``train``'s own clock over ``learn``, sbx's
 compilation included), the env steps to the plateau and the final score (the leaderboard's
 score on its ten evaluation episodes), with the ratio of steps per second per seed: the speed
-at equal final score.
+at equal final score. ``--variants`` adds settings of SAC / TD3 beside the YAML entry, each on
+every backend, in the same interleaved rounds: ``utd-0.5`` and ``utd-0.25`` (the update-to-data
+ratio: one gradient step every 2 or 4 env steps, ``train_freq``), ``net-64`` (64-64 networks
+instead of the entry's); each reports its rate, its wall time to the plateau (env steps over
+the rate) and its final score, and the ratio of its wall time to the plateau to the YAML
+entry's on SB3, seed by seed: which settings keep the final score for less core time.
 
     .venv/bin/python benchmarks/rl_backends.py [--algos sac,td3,ppo]
         [--envs ocp_envs/BatchReactor-v0] [--steps 1000] [--ppo-steps 4096] [--rounds 5]
@@ -60,6 +65,13 @@ import ocp_envs  # noqa: F401
 BACKENDS = ("sb3", "sbx")
 LEARNING_STARTS = 100
 PPO_N_STEPS = 1024
+# --variants of SAC / TD3: overrides of the env's YAML entry (baselines/rl/hyperparams)
+VARIANTS: dict[str, dict] = {
+    "yaml": {},
+    "utd-0.5": {"train_freq": 2, "gradient_steps": 1},
+    "utd-0.25": {"train_freq": 4, "gradient_steps": 1},
+    "net-64": {"policy_kwargs": "dict(net_arch=[64, 64])"},
+}
 
 
 def _classes(backend: str) -> dict[str, type]:
@@ -139,9 +151,16 @@ def compare(
 
 
 def to_plateau(
-    rep: Report, backends: tuple[str, ...], env_id: str, algo: str, seeds: int, cap: int | None
+    rep: Report,
+    backends: tuple[str, ...],
+    env_id: str,
+    algo: str,
+    seeds: int,
+    cap: int | None,
+    variants: tuple[str, ...] = ("yaml",),
 ) -> None:
-    """The backends trained to the plateau on ``env_id`` (see the module docstring)."""
+    """The backends (each with each of ``variants``) trained to the plateau on ``env_id`` (see
+    the module docstring)."""
     from baselines.certified import certified_reference
     from baselines.rl import RLPolicy, train
     from leaderboards.entries import plateau_criterion
@@ -156,10 +175,12 @@ def to_plateau(
     anchors = {"j_star": j_star, "j_random": j_rand, "scale": scale}
     env = gym.make(env_id)
     calls = CallCount()
-    rows: dict[str, list[tuple[int, float, str]]] = {b: [] for b in backends}
+    methods = [b if v == "yaml" else f"{b} {v}" for v in variants for b in backends]
+    rows: dict[str, list[tuple[int, float, str]]] = {m: [] for m in methods}
 
-    def call(backend: str) -> float:
-        seed = calls(backend)
+    def call(method: str) -> float:
+        backend, _, variant = method.partition(" ")
+        seed = calls(method)
         with tempfile.TemporaryDirectory() as tmp:
             res = train(
                 env_id,
@@ -170,6 +191,7 @@ def to_plateau(
                 tensorboard=False,
                 plateau=plateau_criterion(anchors),
                 backend=backend,
+                hyperparams=VARIANTS[variant or "yaml"],
             )
             policy = RLPolicy(tmp)
             eps = [run_episode(env, policy, s) for s in EVAL_SEEDS]
@@ -177,27 +199,42 @@ def to_plateau(
         bad = [e.max_violation > VIOLATION_TOL for e in eps]
         score = float(statistics.mean(episode_scores(raw, bad)))
         verdict = res.plateau["verdict"] if res.plateau else "-"
-        rows[backend].append((res.env_steps, score, verdict))
+        rows[method].append((res.env_steps, score, verdict))
         print(
-            f"  {backend} seed {seed}: {res.env_steps} env steps, {res.steps_per_second:.0f} "
+            f"  {method} seed {seed}: {res.env_steps} env steps, {res.steps_per_second:.0f} "
             f"steps/s, score {score:.2f} ({verdict})",
             flush=True,
         )
         return res.steps_per_second
 
-    got = interleave({b: (lambda b=b: call(b)) for b in backends}, seeds, warmup=0)
+    got = interleave({m: (lambda m=m: call(m)) for m in methods}, seeds, warmup=0)
     label = f"{env_id.split('/')[-1]} {algo} to the plateau"
     rate = {
-        b: rep.add(Series(f"{label}: {b} steps/s", got[b].values, "steps/s"), spec=".4g")
-        for b in backends
+        m: rep.add(Series(f"{label}: {m} steps/s", got[m].values, "steps/s"), spec=".4g")
+        for m in methods
     }
-    for b in backends:
-        rep.add(Series(f"{label}: {b} env steps", [float(r[0]) for r in rows[b]], "steps"))
-        rep.add(Series(f"{label}: {b} final score", [r[1] for r in rows[b]], ""), spec=".4g")
-        at = sum(r[2] == "plateau" for r in rows[b])
-        rep.note(f"{label}: {b} stopped at the plateau in {at} of {len(rows[b])} seeds")
+    wall = {}
+    for m in methods:
+        steps = [float(r[0]) for r in rows[m]]
+        rep.add(Series(f"{label}: {m} env steps", steps, "steps"))
+        wall[m] = rep.add(
+            Series(
+                f"{label}: {m} wall time to the plateau",
+                [n / v for n, v in zip(steps, got[m].values, strict=True)],
+                "s",
+            ),
+            spec=".4g",
+        )
+        rep.add(Series(f"{label}: {m} final score", [r[1] for r in rows[m]], ""), spec=".4g")
+        at = sum(r[2] == "plateau" for r in rows[m])
+        rep.note(f"{label}: {m} stopped at the plateau in {at} of {len(rows[m])} seeds")
     if "sbx" in backends:
-        rep.add(ratio(rate["sbx"], rate["sb3"], f"{label}: sbx / SB3 steps/s"))
+        for v in variants:
+            sbx, sb3 = ("sbx", "sb3") if v == "yaml" else (f"sbx {v}", f"sb3 {v}")
+            rep.add(ratio(rate[sbx], rate[sb3], f"{label}: {sbx} / {sb3} steps/s"))
+    for m in methods:
+        if m != "sb3":
+            rep.add(ratio(wall[m], wall["sb3"], f"{label}: {m} / sb3 wall time to the plateau"))
 
 
 def main() -> None:
@@ -210,6 +247,11 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=1, help="CPU threads of torch and of JAX")
     ap.add_argument("--to-plateau", type=int, metavar="SEEDS", help="train to the plateau")
     ap.add_argument("--cap", type=int, help="--to-plateau: env steps cap (default: full budget)")
+    ap.add_argument(
+        "--variants",
+        default="yaml",
+        help=f"--to-plateau, SAC / TD3: comma-separated settings of {', '.join(VARIANTS)}",
+    )
     args = ap.parse_args()
     algos = [a for a in args.algos.split(",") if a]
     bad = sorted(set(algos) - {"sac", "td3", "ppo"})
@@ -217,6 +259,15 @@ def main() -> None:
         raise SystemExit(f"--algos: unknown {bad}; allowed: sac, td3, ppo")
     if args.threads < 1:
         raise SystemExit(f"--threads {args.threads} must be >= 1")
+    variants = tuple(v for v in args.variants.split(",") if v)
+    unknown = sorted(set(variants) - set(VARIANTS))
+    if unknown or "yaml" not in variants:
+        raise SystemExit(
+            f"--variants {args.variants!r}: allowed {', '.join(VARIANTS)}, 'yaml' included "
+            "(the anchor of every ratio)"
+        )
+    if variants != ("yaml",) and (not args.to_plateau or "ppo" in algos):
+        raise SystemExit("--variants goes with --to-plateau and --algos sac and/or td3")
     if not args.to_plateau and (
         args.steps < 2 * (LEARNING_STARTS + 100) or args.ppo_steps < 2 * PPO_N_STEPS
     ):
@@ -260,7 +311,7 @@ def main() -> None:
     for env_id in [e for e in args.envs.split(",") if e]:
         for algo in algos:
             if args.to_plateau:
-                to_plateau(rep, backends, env_id, algo, args.to_plateau, args.cap)
+                to_plateau(rep, backends, env_id, algo, args.to_plateau, args.cap, variants)
             else:
                 steps = args.ppo_steps if algo == "ppo" else args.steps
                 compare(rep, backends, algo, env_id, steps, args.rounds)

@@ -140,6 +140,22 @@ def test_rig_short_episode_is_certified_by_its_episode_nlp():
     assert replay(env, np.array(ref.controls)) == pytest.approx(ref.replayed, rel=1e-12)
 
 
+def test_min_time_is_certified_by_its_own_solve_path_at_the_registrys_value():
+    """The robot's MinTime (free final time: the episode ends at the target) goes through its
+    own solve path (the fewest steps to the target ball, baselines.manutec_r3), judged by the
+    same verdict: certified, replayed in the MuJoCo env at the registry's J*."""
+    from ocp_envs.registry import get_info
+
+    env_id = "ocp_envs/ManutecR3MinTime-v0"
+    ref = solve_reference(env_id, time_limit=120)
+    assert ref.status == "certified", ref.status
+    assert ref.method.startswith("collocation on the Pinocchio model")
+    assert ref.check.startswith("restart cross-check") and ref.crosscheck_gap <= RESTART_RTOL
+    assert ref.replayed == pytest.approx(get_info(env_id).certified, rel=1e-12)
+    env = gym.make(env_id)
+    assert replay(env, np.array(ref.controls)) == pytest.approx(ref.replayed, rel=1e-12)
+
+
 def test_cli_solve_rejects_bad_arguments_in_one_line(capsys):
     rig = "ocp_envs/HydraulicRigSine-v0"
     for argv, text in (

@@ -6,7 +6,10 @@
 - :class:`EpisodeNLP` / :func:`episode_nlp`: one NLP per env structure, built from
   ``Function.map`` of the env's one-step map and re-solved per episode;
 - :func:`episode_references`: the optimum of each leaderboard episode (seed: reference record,
-  perturbed parameters) with that NLP, replayed in the env.
+  perturbed parameters) with that NLP, replayed in the env;
+- :func:`certify_episode`: the rig's solve path of the certifier
+  (:func:`baselines.certified.solve_reference`, ``ocp-envs solve``): the generic transcriptions
+  do not converge in reasonable time on the rig's non-smooth map.
 """
 
 from __future__ import annotations
@@ -22,9 +25,18 @@ import casadi as ca
 import gymnasium as gym
 import numpy as np
 
-from baselines.certified import EpisodeOptimum
+from baselines.certified import (
+    RESTART_RTOL,
+    SOLVE_SHARE,
+    EpisodeOptimum,
+    SolveClock,
+    SolveRun,
+    ipopt_converged,
+    rel_gap,
+)
 from baselines.hydraulic_rig.common import rig_parameters, rig_parameters_of
-from baselines.hydraulic_rig.controllers import FeedforwardFeedback
+from baselines.hydraulic_rig.controllers import FeedforwardFeedback, ProportionalLoop
+from baselines.ocp import SolveMonitor
 from baselines.replay import replay, rollout
 from ocp_envs.core.compiled import compiled_library
 from ocp_envs.core.validation import check_int, check_number
@@ -429,3 +441,82 @@ def _solve_episode(
     if not best["success"]:
         best["message"] = "NOT converged (non-smooth map): " + best["message"]
     return best
+
+
+def certify_episode(
+    env: gym.Env,
+    env_id: str,
+    env_kwargs: dict[str, Any],
+    seed: int,
+    clock: SolveClock,
+    mon: SolveMonitor,
+    max_iter: int | None = None,
+) -> SolveRun:
+    """The rig's solve path of :func:`baselines.certified.solve_reference` (a
+    :data:`~baselines.certified.PlantSolvePath`): :class:`EpisodeNLP` on the env's compiled
+    step, warm-started from a feedforward + feedback rollout, with as many iterations as fit
+    in the clock's time limit (at most ``max_iter``, else the NLP's 60), cross-checked by the
+    same NLP from a P-loop rollout."""
+    run = SolveRun(method="rig episode NLP (multiple shooting on the env's step)/ipopt")
+    rig = env.unwrapped
+    N = rig.problem.task.n_steps
+    _, info = env.reset(seed=seed)
+    x0, pvec = rig.state, rig.parameters.as_array().copy()
+    ref = rig.reference_grid[: N + 1]
+    clock.say(f"initial guess: a rollout of the feedforward + feedback controller ({N} steps)")
+    guess = rollout(env, FeedforwardFeedback(rig_parameters_of(info["parameters"])), seed, True)
+    ug, xs = guess.controls, guess.states
+    cap = max_iter if max_iter is not None else 60  # EpisodeNLP's (the leaderboard's) cap
+    clock.say("timing the episode NLP's iterations (a 3-iteration build and solve)")
+    probe = EpisodeNLP(env, jit=False, max_iter=3)
+    t_build = probe.build_seconds
+    timing = probe.solve(x0, pvec, ref, ug, xs)  # its set-up counts: a cautious estimate
+    t_it = max(timing["seconds"] / max(timing["iterations"], 1), 1e-3)
+
+    def nlp_within(share: float, label: str) -> tuple[Any, bool]:
+        fit = int((clock.left(share) - t_build) / t_it)
+        n_it = min(cap, fit)
+        if n_it < 1:
+            return None, True
+        clock.say(
+            f"{label}: building the episode NLP ({6 * N} variables, at most {n_it} iterations"
+            f"{'' if n_it == cap else ', as many as fit in the time limit'}; ~{t_it:.2f} s each)"
+        )
+        return EpisodeNLP(env, jit=False, max_iter=n_it), n_it < cap
+
+    nlp, time_capped = nlp_within(SOLVE_SHARE, "solving")
+    if nlp is None:
+        run.stopped, run.solver_status = "time", "Maximum_WallTime_Exceeded"
+        run.message = f"one iteration takes {t_it:.2f} s: no time left for the solve"
+        return run
+    sol = nlp.solve(x0, pvec, ref, ug, xs)
+    run.objective, run.controls = sol["objective"], sol["u"]
+    run.solver_status, run.iterations = sol["status"], sol["iterations"]
+    run.solve_seconds, run.converged = sol["seconds"], ipopt_converged(sol["status"])
+    run.message = f"{sol['status']}, {sol['iterations']} it, {sol['seconds']:.2f} s"
+    clock.say(f"episode NLP: {run.message}, J = {run.objective:.10g}")
+    if not run.converged:
+        if sol["status"] == "Maximum_Iterations_Exceeded":
+            run.stopped = "time" if time_capped else "iterations"
+        return run
+    clock.say("replaying the controls in the env")
+    run.replayed = replay(env, run.controls, seed)
+    run.check = "restart cross-check (the episode NLP from a P-loop rollout)"
+    run.check_tol = RESTART_RTOL
+    clock.say("cross-check: initial guess from a rollout of the proportional loop")
+    p_loop = rollout(env, ProportionalLoop(), seed, states=True)
+    up = p_loop.controls
+    nlp2, capped = (nlp, False)
+    if clock.left() < t_it * nlp.max_iter:  # the same NLP might not finish in the time left
+        nlp2, capped = nlp_within(1.0, "cross-check")
+    if nlp2 is None:
+        run.check_status, run.check_stopped = "Maximum_WallTime_Exceeded", True
+        return run
+    chk = nlp2.solve(x0, pvec, ref, up, p_loop.states)
+    run.iterations += chk["iterations"]
+    run.check_value, run.check_status = chk["objective"], chk["status"]
+    run.check_converged = ipopt_converged(chk["status"])
+    run.check_stopped = chk["status"] == "Maximum_Iterations_Exceeded" and capped
+    run.check_gap = rel_gap(chk["objective"], run.objective)
+    clock.say(f"cross-check: {chk['status']}, {chk['iterations']} it, J = {chk['objective']:.10g}")
+    return run

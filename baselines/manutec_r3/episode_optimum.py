@@ -2,7 +2,9 @@
 optimum with everything about the episode known (start, target, payload draw), replayed in the
 env. MinEnergy, Obstacle and Reach by :func:`baselines.certified.episode_optima`; MinTime by the
 search for the fewest control steps that reach the target ball (:func:`min_time_controls`) on
-the parametric NLPs of :func:`~baselines.manutec_r3.planning.reference_transcription`."""
+the parametric NLPs of :func:`~baselines.manutec_r3.planning.reference_transcription`, certified
+as every env's optimum is (:func:`baselines.certified.solve_reference`) through MinTime's own
+solve path :func:`certify_min_time`."""
 
 from __future__ import annotations
 
@@ -10,10 +12,19 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
+from baselines.certified import (
+    RESTART_RTOL,
+    SolveClock,
+    SolveRun,
+    diagnose,
+    rel_gap,
+    stopped_by,
+)
 from baselines.manutec_r3.planning import reference_transcription, solve_episode, unwrap_robot_env
-from baselines.ocp import OCPSolution
+from baselines.ocp import OCPSolution, SolveMonitor
 from baselines.replay import rollout
 
 MIN_TIME_FREE_INTERVALS = 100
@@ -156,3 +167,80 @@ def episode_references(
         return out
     finally:
         env.close()
+
+
+def certify_min_time(
+    env: gym.Env,
+    env_id: str,
+    env_kwargs: dict[str, Any],
+    seed: int,
+    clock: SolveClock,
+    mon: SolveMonitor,
+    max_iter: int | None = None,
+) -> SolveRun:
+    """MinTime's solve path of :func:`baselines.certified.solve_reference` (a
+    :data:`~baselines.certified.PlantSolvePath`): the fewest steps to the target ball
+    (:func:`episode_references`), cross-checked by its K-step NLP again. ``max_iter`` is
+    applied by the monitor ``mon``."""
+    u = env.unwrapped
+    run = SolveRun(
+        method="collocation on the Pinocchio model, replayed in MuJoCo (Radau d = 3)/ipopt"
+    )
+    clock.say(
+        "building and solving the episode optimum (min_time; baselines.manutec_r3."
+        "episode_references, NLP building takes seconds)"
+    )
+    t0 = time.perf_counter()
+    try:
+        opt = episode_references(env_id, dict(env_kwargs), [seed])[seed]
+    except RuntimeError as exc:  # MinTime: no converged solve for the step count
+        opt, run.message = None, str(exc)
+    run.solve_seconds = time.perf_counter() - t0
+    run.iterations = mon.iterations
+    # the main solve: the chosen K-step solve
+    if opt is None:
+        main = mon.last[2] if mon.last is not None else None
+    else:
+        main = _chosen_min_time(mon, len(opt.controls))
+    if main is None:  # nothing was solved
+        run.solver_status = "error"
+        return run
+    run.solver_status, run.violation = main.status, main.violation
+    if opt is None or not main.success:
+        run.stopped = stopped_by(main.status)
+        run.message = run.message or (opt.message if opt is not None else main.message)
+        diagnose(run, clock, mon)
+        return run
+    run.objective, run.replayed = opt.solver_objective, opt.objective
+    run.controls = np.asarray(opt.controls, dtype=float)
+    run.converged, run.message = True, opt.message
+    if not opt.success:  # the solve converged, its replay in MuJoCo does not certify it
+        run.replay_problem = opt.message
+        return run
+    # cross-check: the same NLP from the transcription's own guess (a simulated constant control)
+    mon.deadline = clock.deadline()
+    _, info = env.reset(seed=seed)
+    q0, qT = np.asarray(info["q0"], dtype=float), np.asarray(info["q_target"], dtype=float)
+    x0 = np.concatenate([q0, np.zeros(3)])
+    p = np.concatenate([[float(info["payload"])], qT])
+    K = len(run.controls)
+    tr = reference_transcription("min_energy", K, K * u.dt, u.tol, max_iter=MIN_TIME_PROBE_ITER)
+    value = float(np.sum(run.controls**2) * u.dt)  # the energy of the K-step optimum
+    what = f"the {K}-step minimum-energy NLP, energy"
+    run.check = f"restart cross-check ({what} from a simulated constant control)"
+    run.check_tol = RESTART_RTOL
+    clock.say(f"cross-check: {what} again, from a simulated constant control")
+    chk = tr.solve(x0=x0, parameters=p)
+    run.iterations = mon.iterations
+    run.check_value, run.check_status = chk.objective, chk.status
+    run.check_converged = bool(chk.success)
+    run.check_stopped = stopped_by(chk.status) is not None
+    run.check_gap = rel_gap(chk.objective, value)
+    return run
+
+
+def _chosen_min_time(mon: SolveMonitor, K: int) -> OCPSolution | None:
+    for _, sol in reversed(mon.history):
+        if sol.success and len(sol.u) == K:
+            return sol
+    return None
