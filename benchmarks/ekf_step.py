@@ -175,7 +175,7 @@ def make_dompc_ekf(model: PlantModel, simulator, p: np.ndarray):
 
 def reset_dompc(ekf) -> None:
     ekf.reset_history()
-    ekf._t0 = 0.0
+    ekf.t0 = 0.0  # do-mpc keeps the time of its last step across reset_history()
     ekf.x0 = X0_EST.copy()
     ekf.P0 = np.diag(P0_STD**2)
     ekf.set_initial_guess()

@@ -30,6 +30,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from ocp_envs.provenance import git_revision, versions
+
 ROOT = Path(__file__).resolve().parent.parent
 BENCH = ROOT / "benchmarks"
 OUT = ROOT / "BENCHMARKS.md"
@@ -82,34 +84,15 @@ def _docstring(name: str) -> tuple[str, str]:
 def _git_revision(out: Path = OUT) -> str:
     """HEAD, with ``-dirty`` when a tracked file other than the report ``out`` (which this
     script itself rewrites after every benchmark) differs from it."""
-    try:
-        rev = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True
-        ).stdout.strip()
-        changed = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
-            cwd=ROOT,
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout.splitlines()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    own = out.resolve().relative_to(ROOT).as_posix() if out.resolve().is_relative_to(ROOT) else ""
-    dirty = [line for line in changed if line[3:].strip() != own]
-    return rev + ("-dirty" if dirty else "")
+    own = [out.resolve().relative_to(ROOT).as_posix()] if out.resolve().is_relative_to(ROOT) else []
+    return git_revision(ROOT, ignore=own, untracked=False)
 
 
 def _versions() -> str:
-    from importlib import metadata
-
-    out = [f"python {platform.python_version()}"]
-    for pkg in ("numpy", "scipy", "casadi", "gymnasium", "mujoco", "stable-baselines3", "torch"):
-        try:
-            out.append(f"{pkg} {metadata.version(pkg)}")
-        except metadata.PackageNotFoundError:
-            pass
-    return ", ".join(out)
+    got = versions(
+        ("numpy", "scipy", "casadi", "gymnasium", "mujoco", "stable-baselines3", "torch")
+    )
+    return ", ".join(f"{k} {v}" for k, v in got.items())
 
 
 def run_one(name: str, args: tuple[str, ...], runs: int) -> dict[str, Any]:

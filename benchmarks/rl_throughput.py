@@ -75,10 +75,10 @@ def ours(steps: int, seed: int, tensorboard: bool, backend: str = "sb3") -> floa
 def anchor_model(seed: int) -> PPO:
     hp = load_hyperparams("ppo", ENV_ID)
     venv = make_vec_env(ANCHOR_ID, n_envs=hp.get("n_envs", 1), seed=seed)
-    nk = rl_train._normalize_kwargs(hp.get("normalize", False))
+    nk = rl_train.normalize_kwargs(hp.get("normalize", False))
     if nk is not None:
         venv = VecNormalize(venv, **nk)
-    kwargs = rl_train._algorithm_kwargs("ppo", hp, 1, "ppo.yml")
+    kwargs = rl_train.algorithm_kwargs("ppo", hp, 1, "ppo.yml")
     return PPO(hp["policy"], venv, seed=seed, device="cpu", verbose=0, **kwargs)
 
 

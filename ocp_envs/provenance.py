@@ -12,16 +12,21 @@ import platform
 import subprocess
 import tempfile
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 PACKAGES = ("ocp-envs", "numpy", "scipy", "casadi", "gymnasium", "stable-baselines3", "torch")
 
 
-def git_revision(path: Path | None = None) -> str:
+def git_revision(
+    path: Path | None = None, ignore: Sequence[str] = (), untracked: bool = True
+) -> str:
     """``git rev-parse HEAD`` of the checkout holding ``path`` (this package by default),
-    ``-dirty`` appended when ``git status --porcelain`` lists changes; ``"unknown"`` outside a
-    git checkout or without git."""
+    ``-dirty`` appended when ``git status --porcelain`` lists changes other than to the paths
+    ``ignore`` (relative to the checkout's root: a report that its own writer rewrites), new
+    files that git does not ignore included unless ``untracked`` is false; ``"unknown"``
+    outside a git checkout or without git."""
     where = str(path or Path(__file__).resolve().parent)
 
     def git(*args: str) -> str:
@@ -32,7 +37,9 @@ def git_revision(path: Path | None = None) -> str:
 
     try:
         rev = git("rev-parse", "HEAD")
-        status = git("status", "--porcelain")
+        new = "--untracked-files=normal" if untracked else "--untracked-files=no"
+        excluded = (f":(top,exclude){p}" for p in ignore)
+        status = git("status", "--porcelain", new, "--", ":/", *excluded)
     except (OSError, subprocess.SubprocessError):
         return "unknown"
     if not rev:

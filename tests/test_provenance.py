@@ -62,3 +62,36 @@ def test_write_json_atomic_refuses_nan_unless_allowed_and_keeps_the_old_file(tmp
     provenance.write_json_atomic(path, {"x": math.nan}, indent=None, allow_nan=True)
     assert path.read_text() == '{"x": NaN}\n'
     assert math.isnan(json.loads(path.read_text())["x"])
+
+
+def test_git_revision_is_dirty_for_changes_except_the_ignored_paths(tmp_path):
+    import shutil
+    import subprocess
+
+    if shutil.which("git") is None:
+        pytest.skip("git is not installed")
+
+    def git(*args: str) -> str:
+        return subprocess.run(
+            ["git", "-C", str(tmp_path), *args], capture_output=True, text=True, check=True
+        ).stdout.strip()
+
+    git("init", "-q")
+    (tmp_path / "sub").mkdir()
+    for name in ("REPORT.md", "sub/code.py"):
+        (tmp_path / name).write_text("a\n")
+    git("add", ".")
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "init")
+    head = git("rev-parse", "HEAD")
+    where = tmp_path / "sub"  # a folder inside the checkout: the whole checkout counts
+    assert provenance.git_revision(where) == head
+    (tmp_path / "REPORT.md").write_text("b\n")
+    assert provenance.git_revision(where) == f"{head}-dirty"
+    assert provenance.git_revision(where, ignore=["REPORT.md"]) == head
+    (tmp_path / "sub" / "code.py").write_text("b\n")
+    assert provenance.git_revision(where, ignore=["REPORT.md"]) == f"{head}-dirty"
+    git("checkout", "-q", "--", ".")
+    (tmp_path / "new.txt").write_text("x\n")
+    assert provenance.git_revision(where) == f"{head}-dirty"
+    assert provenance.git_revision(where, untracked=False) == head
+    assert provenance.git_revision(tmp_path.parent / "no-such-dir") == "unknown"

@@ -70,7 +70,7 @@ def test_hyperparameter_files_are_complete_and_valid(algo):
         full, quick = int(hp["n_timesteps"]), int(hp["quick_n_timesteps"])
         assert 1000 <= quick < full
         # every key is an argument of the algorithm or one of ours, and the strings parse
-        kwargs = train_module._algorithm_kwargs(algo, hp, 1, f"{algo}/{env_id}")
+        kwargs = train_module.algorithm_kwargs(algo, hp, 1, f"{algo}/{env_id}")
         assert isinstance(kwargs["policy_kwargs"], dict)
     text = train_module.hyperparams_file(algo).read_text()
     assert "# version: " in text.splitlines()[1]
@@ -107,7 +107,7 @@ def test_bad_hyperparameters_are_named(tmp_path):
     with pytest.raises(ValueError, match=r"unsupported expression .__import__\('os'\).; allowed"):
         train_module._literal("dict(a=__import__('os'))", "policy_kwargs")
     with pytest.raises(ValueError, match=r"noise_type = 'pink'; allowed: normal"):
-        train_module._algorithm_kwargs("td3", {"noise_type": "pink"}, 1, "td3.yml")
+        train_module.algorithm_kwargs("td3", {"noise_type": "pink"}, 1, "td3.yml")
 
 
 def test_policy_kwargs_strings_parse_like_rl_zoo3():
@@ -125,7 +125,7 @@ def test_policy_kwargs_strings_parse_like_rl_zoo3():
         "net_arch": {"pi": [256], "vf": [256]},
         "optimizer_class": torch.optim.Adam,
     }
-    assert train_module._normalize_kwargs("{'norm_obs': True, 'norm_reward': False}") == {
+    assert train_module.normalize_kwargs("{'norm_obs': True, 'norm_reward': False}") == {
         "norm_obs": True,
         "norm_reward": False,
     }

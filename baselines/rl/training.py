@@ -284,8 +284,10 @@ def _schedule(value: Any, what: str) -> Any:
     return value
 
 
-def _normalize_kwargs(value: Any) -> dict[str, Any] | None:
-    """``VecNormalize`` arguments from the entry's ``normalize`` (None: do not normalise)."""
+def normalize_kwargs(value: Any) -> dict[str, Any] | None:
+    """``VecNormalize`` arguments from an entry's ``normalize`` (None: do not normalise); the
+    training env of :func:`train` uses them, and an anchor that builds its own SB3 model from
+    the same entry (``benchmarks/rl_throughput.py``) can too."""
     if isinstance(value, str):
         value = _literal(value, "normalize")
     if value is None or value is False:
@@ -303,10 +305,11 @@ def _normalize_kwargs(value: Any) -> dict[str, Any] | None:
     raise ValueError(f"normalize = {value!r}: expected true, false or a dict of VecNormalize args")
 
 
-def _algorithm_kwargs(
+def algorithm_kwargs(
     algo: str, hp: Mapping[str, Any], n_actions: int, source: str, backend: str = "sb3"
 ) -> dict[str, Any]:
-    """The constructor arguments of the algorithm from an entry (all but ``_ENTRY_KEYS``)."""
+    """The constructor arguments of ``algo`` (on ``backend``) from an entry ``hp`` (all but
+    ``_ENTRY_KEYS``), as :func:`train` passes them; ``source`` names the entry in errors."""
     cls = algorithm_class(algo, backend)
     allowed = set(inspect.signature(cls.__init__).parameters) - _RESERVED_KWARGS
     kwargs: dict[str, Any] = {}
@@ -400,7 +403,7 @@ def make_training_env(
         venv = NativeVecEnv(env_id, n_envs, kw)
     else:
         venv = DummyVecEnv([lambda: _make_one(env_id, kw) for _ in range(n_envs)])
-    nk = _normalize_kwargs(normalize)
+    nk = normalize_kwargs(normalize)
     if nk is not None:
         venv = VecNormalize(venv, **nk)
     return venv
@@ -601,7 +604,7 @@ def train(
     try:
         venv = make_training_env(env_id, n_envs, kw, hp.get("normalize", False), native)
         n_actions = int(np.prod(venv.action_space.shape))
-        kwargs = _algorithm_kwargs(algo, hp, n_actions, source_name, backend)
+        kwargs = algorithm_kwargs(algo, hp, n_actions, source_name, backend)
         if "gamma" in kwargs and isinstance(venv, VecNormalize):
             venv.gamma = float(kwargs["gamma"])  # reward normalisation, if asked for
         tb_dir = None
@@ -675,7 +678,7 @@ def train(
             "hyperparams": _jsonable(hp),
             "hyperparams_source": source,
             "algorithm_kwargs": _jsonable(kwargs),
-            "normalize": _jsonable(_normalize_kwargs(hp.get("normalize", False))),
+            "normalize": _jsonable(normalize_kwargs(hp.get("normalize", False))),
             "action_space": {
                 "low": space.low.tolist(),
                 "high": space.high.tolist(),

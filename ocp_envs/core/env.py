@@ -201,7 +201,7 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
         # ---- compiled step: simulator + objective increment + constraints + observation -------
         # One CasADi function per step, called through preallocated buffers: the env's state,
         # parameters and signals live in its input arrays, so a step writes only what changed.
-        step = self._build_step_function()
+        step = self.build_step_function()
         self._step_fn = FastFunction(
             step if jit is False else (compiled_external(step, jit) or step)
         )
@@ -272,7 +272,13 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
         y = ca.fmin(ca.fmax(y + noise, ca.DM(self._y_lo)), ca.DM(self._y_hi))
         return ca.vertcat(y, t) if self.problem.task.observe_time else y
 
-    def _build_step_function(self):
+    def build_step_function(self):
+        """Build the env's one-step map as one CasADi function (:attr:`step_function` is it,
+        compiled), the definition that every step of this env (and of
+        :class:`~ocp_envs.core.vector.OCPVectorEnv`, mapped over copies) evaluates: inputs
+        ``x, u, w0, w1, p, r0, r1, t1, noise`` (and ``x_reached`` with a physics backend),
+        outputs the next state, the objective's increment, the path and terminal constraints,
+        the observation, the finiteness check, the violation and its l1 increment."""
         import casadi as ca
 
         pr = self.problem
@@ -625,6 +631,50 @@ class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
         return violation
 
     def _draw_noise(self) -> np.ndarray:
+        return self.draw_noise(self._noise_rng)
+
+    # ---- what a batch of copies of this env reads (ocp_envs.core.vector.OCPVectorEnv) --------
+    @property
+    def control_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """The controls' lower and upper bounds (copies), in the model's units."""
+        return self._u_lo.copy(), self._u_hi.copy()
+
+    @property
+    def noisy(self) -> bool:
+        """Whether the observations carry measurement noise (the task's noise std > 0)."""
+        return self._noisy
+
+    @property
+    def random_initial_state(self) -> bool:
+        """Whether each episode draws its initial state (the task's initial-state std > 0)."""
+        return self._x0_spread
+
+    @property
+    def constraint_names(self) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        """The names of ``info["constraints"]``: path constraints, terminal ones
+        (``terminal:<name>``)."""
+        return tuple(self._path_names), tuple(self._term_names)
+
+    @property
+    def noise_stream(self) -> np.random.Generator | None:
+        """The measurement-noise generator of the current episode (``None`` without noise)."""
+        return self._noise_rng
+
+    def episode_start(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
+        """The episode as ``reset`` began it (copies): state, parameter vector, disturbance and
+        reference at the first grid point, and the objective's start ``φ(x0)`` (its sign
+        included)."""
+        return (
+            self._in_x.copy(),
+            self._in_p.copy(),
+            self._in_w0.copy(),
+            self._in_r0.copy(),
+            float(self._J),
+        )
+
+    def draw_noise(self, rng: np.random.Generator | None) -> np.ndarray:
+        """One draw of the measurement noise of every output from ``rng`` (zeros without
+        noise): the env draws from its episode's stream, a batch of copies from each copy's."""
         if not self._noisy:
             return self._in_noise
-        return self._noise_std * self._noise_rng.standard_normal(self._noise_std.shape[0])
+        return self._noise_std * rng.standard_normal(self._noise_std.shape[0])

@@ -112,15 +112,15 @@ class OCPVectorEnv(VectorEnv):
         self._n, self._hold, self._dt = task.n_steps, e.action_hold, task.dt
         self._horizon, self._sign = task.horizon, task.sign
         self._rho = e.constraint_penalty
-        self._noisy = e._noisy
-        self._lo, self._hi = e._u_lo, e._u_hi
+        self._noisy = e.noisy
+        self._lo, self._hi = e.control_bounds
         self._P = getattr(e, "preview_steps", None) if hasattr(e, "preview_grid") else None
         if jit not in (False, None, True):
             raise ValueError(f"jit = {jit!r} must be False, None or True")
         if jit is None and os.environ.get("OCP_ENVS_JIT") == "0":
             jit = False
         self.jit = jit
-        step = e._build_step_function()  # the single env's expression: one definition
+        step = e.build_step_function()  # the single env's expression: one definition
         mapped = step.map(n)
         self._fn = FastFunction(
             mapped if jit is False else (compiled_external(mapped, jit) or mapped)
@@ -143,13 +143,12 @@ class OCPVectorEnv(VectorEnv):
         self._grid: np.ndarray | None = None
         self._ended = np.zeros(n, dtype=bool)
         self._started = False
-        self._path_names = e._path_names
-        self._term_names = e._term_names
+        self._path_names, self._term_names = e.constraint_names
         self._rows = np.arange(n)
         # nothing drawn per episode: every reset starts the same (autoresets copy it)
         self._deterministic = (
             task.parameter_perturbation == 0
-            and not e._x0_spread
+            and not e.random_initial_state
             and task.scenario is None
             and task.signals is None
             and not self._noisy
@@ -160,15 +159,13 @@ class OCPVectorEnv(VectorEnv):
     def _take(self, i: int) -> None:
         """Copy the state of the single env (just reset for copy ``i``) into the batch."""
         e = self._env
-        self._x[i] = e._in_x
-        self._p[i] = e._in_p
-        self._w0[i] = e._in_w0
-        self._r0[i] = e._in_r0
+        x, p, w0, r0, j0 = e.episode_start()
+        self._x[i], self._p[i], self._w0[i], self._r0[i] = x, p, w0, r0
         self._k[i] = 0
-        self._J[i] = e._J
+        self._J[i] = j0
         self._V[i] = 0.0
         if self._physics is not None:
-            self._physics.reset(i, e._in_x, e._in_p)
+            self._physics.reset(i, x, p)
         sig = e.signal
         if sig is not None:
             if hasattr(sig, "on_grid"):
@@ -188,11 +185,12 @@ class OCPVectorEnv(VectorEnv):
     def _reset_one(self, i: int, seed: int | None, options: dict | None) -> tuple[Any, dict]:
         """Reset copy ``i``: the single env's reset with the copy's generator."""
         e = self._env
-        if seed is None:
-            e._np_random = self._rngs[i]  # None: Gymnasium draws a fresh one
+        if seed is None:  # the copy's own generator goes on (a fresh one at its first reset)
+            rng = self._rngs[i]
+            e.np_random = rng if rng is not None else gym.utils.seeding.np_random()[0]
         obs, info = e.reset(seed=seed, options=options)
-        self._rngs[i] = e._np_random
-        self._noise_rngs[i] = e._noise_rng
+        self._rngs[i] = e.np_random
+        self._noise_rngs[i] = e.noise_stream
         self._take(i)
         if self._deterministic and options is None and self._template is None:
             arrays = tuple(a[i].copy() for a in self._episode_arrays())
@@ -291,8 +289,7 @@ class OCPVectorEnv(VectorEnv):
         if self._noisy:
             e = self._env
             for i in np.flatnonzero(active):
-                e._noise_rng = self._noise_rngs[i]
-                self._e[i] = e._draw_noise()
+                self._e[i] = e.draw_noise(self._noise_rngs[i])
         if self._physics is not None:
             self._physics.step(self._u, self._x_reached)
         self._fn.evaluate()

@@ -108,6 +108,8 @@ class _ABAJacobian(ca.Callback):
     def __init__(self, parent: PinocchioDynamics, opts: dict | None = None):
         ca.Callback.__init__(self)
         self.parent = parent
+        # the last (inputs, Jacobian blocks): CasADi asks once per block of AD directions
+        self._cache: tuple[bytes, list[ca.DM]] | None = None
         self.construct(f"{parent.name()}_jac", opts or {})
 
     def get_n_in(self) -> int:
@@ -127,8 +129,8 @@ class _ABAJacobian(ca.Callback):
         par = self.parent
         X, U = np.array(args[0]), np.array(args[1])
         key = X.tobytes() + U.tobytes()
-        if par._jac_cache is not None and par._jac_cache[0] == key:
-            return list(par._jac_cache[1])  # CasADi asks once per block of AD directions
+        if self._cache is not None and self._cache[0] == key:
+            return list(self._cache[1])
         n = par.n
         bx = np.zeros((n, 6, 6))  # d xdot / d x per point
         bu = np.zeros((n, 6, 3))  # d xdot / d u per point
@@ -144,7 +146,7 @@ class _ABAJacobian(ca.Callback):
             ca.DM(par.jac_sparsity[0], bx.transpose(0, 2, 1).ravel()),
             ca.DM(par.jac_sparsity[1], bu.transpose(0, 2, 1).ravel()),
         ]
-        par._jac_cache = (key, out)
+        self._cache = (key, out)
         return list(out)
 
 
@@ -169,8 +171,7 @@ class PinocchioDynamics(ca.Callback):
             ca.diagcat(*[blk_x] * self.n),
             ca.diagcat(*[blk_u] * self.n),
         )
-        self._jac: _ABAJacobian | None = None
-        self._jac_cache: tuple[bytes, list[ca.DM]] | None = None
+        self._jac: _ABAJacobian | None = None  # one, made at the first Jacobian asked
         self.construct(name, {})
 
     def get_n_in(self) -> int:
