@@ -43,8 +43,8 @@ given to ``scipy.optimize.least_squares(method="lm")`` (MINPACK).
 augmented states; the estimate is the filter's final parameter state.
 
 Compilation: ``jit=None`` compiles the residual and sensitivity functions of both iterative
-methods to C (cached, :mod:`ocp_envs.core.compiled`; about 10-20 s once per model, unknowns and
-record length), ``False`` (default) keeps CasADi's virtual machine; both methods are treated the
+methods to C (cached, :mod:`ocp_envs.core.compiled`; once per model, unknowns and record
+length), ``False`` (default) keeps CasADi's virtual machine; both methods are treated the
 same. The shooting intervals are evaluated on two threads.
 
 Stopping (both iterative methods, "equal tolerance"): the relative step ``||dtau|| <= tol (tol +

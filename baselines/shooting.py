@@ -33,8 +33,9 @@ class MultipleShooting(Transcription):
         mapped: build the NLP as one CasADi ``map`` of the stage function over the grid (MX,
             the decision variables one vector in stage order) instead of ``N`` inlined copies
             of the map (SX). The same NLP, rows and variables in the same order; the build
-            time no longer grows with the stage's expression size times ``N`` (the truck's 1 s
-            episode: 5 s instead of 76 s to build), an iteration costs more on small problems.
+            time no longer grows with the stage's expression size times ``N`` (the truck's long
+            episodes build in seconds instead of minutes), an iteration costs more on small
+            problems.
             Default (None): mapped from :data:`MAPPED_FROM` intervals on.
         hold: control blocking, one control for every ``hold`` intervals (an env's
             ``action_hold``): the NLP keeps every grid state, the gap constraints and the path

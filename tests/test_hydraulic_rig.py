@@ -22,7 +22,6 @@ from baselines.hydraulic_rig import (
     build_p_loop_ekf_id,
     certified_optimum,
 )
-from ocp_envs.core.task import Problem
 from ocp_envs.plants.hydraulic_rig.env import HydraulicRigEnv
 from ocp_envs.plants.hydraulic_rig.model import hydraulic_rig_model
 from ocp_envs.plants.hydraulic_rig.tasks import EVALUATION_RECORDS, evaluation_record, sine_task
@@ -213,7 +212,7 @@ def test_smoothed_and_exact_models_agree():
     error is 8.5 mm), episode metrics within 0.02 mm."""
     env = gym.make(SINE)
     ms = hydraulic_rig_model(smooth=True)
-    env_s = HydraulicRigEnv(Problem(ms, sine_task(ms), ms.default_parameters()), 20)
+    env_s = HydraulicRigEnv(ms, sine_task(ms), 20)
     for pol in (ProportionalLoop(), build_ff_fb(env)):
         xa, _, _, ia = rollout(env, pol)
         xb, _, _, ib = rollout(env_s, pol)

@@ -59,9 +59,9 @@ PREVIEW_LQR_FORCE_WEIGHT = 1e-9
 PREVIEW_NMPC_HORIZON = 10
 """``horizon`` [1 ms intervals] of :class:`PreviewNMPC`. On seed 1000 of the default road (0.3 s,
 1 substep) 10, 20 and 50 give the same ``J`` = 4.90217e-10 to 6 digits, 5e-6 above that
-episode's optimum ``J*`` = 4.902152e-10 (preview LQR: 7.09e-10), at 24, 46 and 135 ms a step on
-two shared cores: the actuator cancels the seat suspension's force from step to step, so a short
-look ahead suffices."""
+episode's optimum ``J*`` = 4.902152e-10 (preview LQR: 7.09e-10), and a step's cost grows with the
+horizon: the actuator cancels the seat suspension's force from step to step, so a short look
+ahead suffices."""
 
 
 class TruckPolicy:

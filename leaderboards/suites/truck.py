@@ -17,12 +17,11 @@ ENV_KWARGS = {RIDE: {"duration": 1.0, "substeps": 1}}
 class B road per seed at 20 m/s, 100-step preview), ``duration = 1.0`` s (1000 steps) instead
 of 5 s, and one RK4 substep per 1 ms step instead of 15. Every seed is its own road, so every
 evaluation seed needs its own optimum, a multiple-shooting NLP with exact Hessian on the env's
-28-state map, whose cost grows with steps times substeps: at 1 substep (mapped shooting) 1 s
-takes 16 s and 5 s 97 s (BENCHMARKS.md §Truck ride comfort; the inlined NLP took 76 s for 1 s,
-and at 15 substeps even 0.5 s ran out of memory, 14.5 GB). 1 s at 1 substep keeps ten seeds of
-both splits within minutes on two cores and still spans 20 m of road, the rear wheel's 0.25 s
-lag and the seat's and cabin's 1-2 Hz modes; the scored env is the same 1-substep map, so
-``J*`` and the controllers' ``J`` are on one simulator."""
+28-state map, whose cost and memory grow with steps times substeps (BENCHMARKS.md §Truck ride
+comfort times the 1 s and 5 s optima; at 15 substeps even 0.5 s ran out of memory). 1 s at 1
+substep keeps ten seeds of both splits within minutes on two cores and still spans 20 m of
+road, the rear wheel's 0.25 s lag and the seat's and cabin's 1-2 Hz modes; the scored env is
+the same 1-substep map, so ``J*`` and the controllers' ``J`` are on one simulator."""
 
 ROBUST = {"parameter_perturbation": 0.1, "measurement_noise": 1.0}
 """The robustness split: all 31 truck parameters drawn within 10 % of nominal per episode,

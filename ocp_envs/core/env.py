@@ -86,6 +86,16 @@ class SimulationError(RuntimeError):
     """The simulated plant left the domain where the model is valid (a non-finite state)."""
 
 
+def preview_space(base: gym.spaces.Box, n: int, bound: float) -> gym.spaces.Box:
+    """The observation space of an env that appends ``n`` previewed signal values (a
+    reference, a road), each within ``[-bound, bound]``, to the observation of ``base``."""
+    return gym.spaces.Box(
+        np.concatenate([base.low, np.full(n, -bound)]),
+        np.concatenate([base.high, np.full(n, bound)]),
+        dtype=np.float64,
+    )
+
+
 class OCPEnv(Copyable, gym.Env[np.ndarray, np.ndarray]):
     """A finite-horizon optimal-control task as a Gymnasium env.
 

@@ -5,11 +5,11 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 
-from ocp_envs.core.env import OCPEnv
-from ocp_envs.core.task import Problem
+from ocp_envs.core.env import OCPEnv, preview_space
+from ocp_envs.core.model import PlantModel
+from ocp_envs.core.task import Problem, Task
 from ocp_envs.core.validation import check_int, check_number
 from ocp_envs.plants.hydraulic_rig.model import ProjectedRK4Simulator, hydraulic_rig_model
 from ocp_envs.plants.hydraulic_rig.tasks import EVALUATION_RECORDS, seismic_task, sine_task
@@ -97,7 +97,8 @@ class HydraulicRigEnv(OCPEnv):
 
     def __init__(
         self,
-        problem: Problem,
+        model: PlantModel,
+        task: Task,
         preview_steps: int,
         substeps: int = 4,
         render_mode: str | None = None,
@@ -105,6 +106,7 @@ class HydraulicRigEnv(OCPEnv):
         action_hold: int = 1,
     ):
         self.preview_steps = check_int("preview_steps", preview_steps, 0, 1000)
+        problem = Problem(model, task, model.default_parameters())
         sim = ProjectedRK4Simulator(problem.model, problem.dt, substeps)
         super().__init__(
             problem,
@@ -115,11 +117,7 @@ class HydraulicRigEnv(OCPEnv):
         )
         base = self.observation_space
         n = self.preview_steps + 1
-        self.observation_space = gym.spaces.Box(
-            np.concatenate([base.low, np.full(n, -0.2)]),
-            np.concatenate([base.high, np.full(n, 0.2)]),
-            dtype=np.float64,
-        )
+        self.observation_space = preview_space(base, n, 0.2)  # y_ref within +-0.2 m
         self._ref = np.zeros(problem.task.n_steps + n + 1)
         self._obs = np.zeros(self.observation_space.shape[0])
         self._nb = base.shape[0]
@@ -253,14 +251,8 @@ class HydraulicRigSineEnv(HydraulicRigEnv):
         )
         model = hydraulic_rig_model()
         task = sine_task(model, amplitude, frequency, duration, preview_steps, noise, pert)
-        problem = Problem(model, task, model.default_parameters())
         super().__init__(
-            problem,
-            preview_steps,
-            substeps,
-            render_mode,
-            constraint_penalty=constraint_penalty,
-            action_hold=action_hold,
+            model, task, preview_steps, substeps, render_mode, constraint_penalty, action_hold
         )
 
 
@@ -344,12 +336,6 @@ class HydraulicRigSeismicEnv(HydraulicRigEnv):
             raise ValueError(f"specimen = {specimen!r} must be True or False")
         model = hydraulic_rig_model(specimen=bool(specimen))
         task = seismic_task(model, duration, peak_d, peak_v, record, preview_steps, noise, pert)
-        problem = Problem(model, task, model.default_parameters())
         super().__init__(
-            problem,
-            preview_steps,
-            substeps,
-            render_mode,
-            constraint_penalty=constraint_penalty,
-            action_hold=action_hold,
+            model, task, preview_steps, substeps, render_mode, constraint_penalty, action_hold
         )

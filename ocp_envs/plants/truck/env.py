@@ -4,10 +4,9 @@ from __future__ import annotations
 
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 
-from ocp_envs.core.env import OCPEnv
+from ocp_envs.core.env import OCPEnv, preview_space
 from ocp_envs.core.render import EpisodePlot
 from ocp_envs.core.simulator import RK4Simulator
 from ocp_envs.core.task import Problem
@@ -119,7 +118,7 @@ class TruckRideComfortEnv(OCPEnv):
     the dampers' and tyres' kinks keep RK4 below its fourth order), ``tests/test_truck_env.py``
     and docs/models/truck.md §Env. The step (all substeps, the objective, the constraints, the
     observation) is compiled to C once and cached (``jit=None``: when a C compiler is found;
-    about 4 s the first time; ``jit=False``: CasADi's virtual machine, 7x slower per step).
+    ``jit=False``: CasADi's virtual machine, slower per step).
 
     ## Arguments
     ```python
@@ -196,11 +195,7 @@ class TruckRideComfortEnv(OCPEnv):
         )
         base = self.observation_space
         n = self.preview_steps + 1
-        self.observation_space = gym.spaces.Box(
-            np.concatenate([base.low, np.full(n, -ZR_MAX)]),
-            np.concatenate([base.high, np.full(n, ZR_MAX)]),
-            dtype=np.float64,
-        )
+        self.observation_space = preview_space(base, n, ZR_MAX)  # road heights within ZR_MAX
         self._nb = base.shape[0]
         self._front = np.zeros(0)
 
