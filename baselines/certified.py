@@ -798,7 +798,7 @@ def solve_limited(
         while True:
             left = t0 + time_limit + grace - time.monotonic()
             try:
-                kind, payload = q.get(timeout=max(0.05, min(0.5, left)))
+                tag, payload = q.get(timeout=max(0.05, min(0.5, left)))
             except queue_mod.Empty:
                 if left <= 0:
                     proc.kill()
@@ -820,11 +820,11 @@ def solve_limited(
                         time.monotonic() - t0,
                     )
                 continue
-            if kind == "progress":
+            if tag == "progress":
                 last = payload
                 if progress is not None:
                     progress(payload)
-            elif kind == "result":
+            elif tag == "result":
                 return Reference(**payload)
             else:
                 return _unfinished_reference(

@@ -160,7 +160,7 @@ class NLPBuilder:
 
     def variable(
         self,
-        kind: str,
+        group: str,
         sym: ca.SX | ca.MX,
         lb: np.ndarray | Sequence[float],
         ub: np.ndarray | Sequence[float],
@@ -171,7 +171,7 @@ class NLPBuilder:
         self.lbw += list(np.broadcast_to(lb, (size,)).astype(float))
         self.ubw += list(np.broadcast_to(ub, (size,)).astype(float))
         self.w0 += list(np.broadcast_to(init, (size,)).astype(float))
-        self.slices.setdefault(kind, []).append(slice(self.n, self.n + size))
+        self.slices.setdefault(group, []).append(slice(self.n, self.n + size))
         self.n += size
         return sym
 
@@ -187,13 +187,14 @@ class NLPBuilder:
             self.lbg += [-math.inf] * expr.numel()
             self.ubg += [0.0] * expr.numel()
 
-    def extract(self, kind: str, wopt: np.ndarray) -> np.ndarray:
-        """The values of every variable of ``kind``, stacked: shape ``(count, size)``."""
-        return np.array([wopt[s] for s in self.slices.get(kind, [])])
+    def extract(self, group: str, wopt: np.ndarray) -> np.ndarray:
+        """The values of every variable of ``group`` (``"x"``, ``"u"``, ...), stacked: shape
+        ``(count, size)``."""
+        return np.array([wopt[s] for s in self.slices.get(group, [])])
 
-    def index(self, kind: str) -> np.ndarray:
-        """Flat indices of every variable of ``kind``, shape ``(count, size)``."""
-        return np.array([np.arange(s.start, s.stop) for s in self.slices.get(kind, [])])
+    def index(self, group: str) -> np.ndarray:
+        """Flat indices of every variable of ``group``, shape ``(count, size)``."""
+        return np.array([np.arange(s.start, s.stop) for s in self.slices.get(group, [])])
 
     @property
     def equality(self) -> list[bool]:

@@ -685,10 +685,10 @@ class ResultsStore:
                 f"({mine} against {sweep}); load it into another --db"
             )
         records = []
-        for kind in ("refs", "jobs"):
-            for path in sorted((directory / kind).glob("*.json.gz")):
+        for table in ("refs", "jobs"):
+            for path in sorted((directory / table).glob("*.json.gz")):
                 try:
-                    records.append((kind, path, json.loads(gzip.decompress(path.read_bytes()))))
+                    records.append((table, path, json.loads(gzip.decompress(path.read_bytes()))))
                 except (OSError, ValueError, EOFError) as exc:
                     raise StoreError(f"{path} is damaged ({exc}); nothing was loaded") from exc
         if sweep is not None and mine is None:
@@ -697,9 +697,9 @@ class ResultsStore:
                 con.execute(meta_t.insert(), [{"key": "sweep", "value": json.dumps(sweep)}])
         have = set(self.references())
         added = 0
-        for kind, path, rec in records:
+        for table, path, rec in records:
             try:
-                if kind == "refs":
+                if table == "refs":
                     if rec["env_id"] not in have:
                         self.write_reference(rec["env_id"], rec["objective"], rec["data"])
                     continue

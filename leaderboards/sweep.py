@@ -457,8 +457,8 @@ def _guarded_plan(args: PlanArgs) -> tuple[EnvPlan | None, str | None]:
 
 
 def _guarded_task(task: tuple[str, Any]) -> tuple[Any, str | None]:
-    kind, item = task
-    return _guarded_plan(item) if kind == "plan" else _guarded(item)
+    tag, item = task
+    return _guarded_plan(item) if tag == "plan" else _guarded(item)
 
 
 _ORDER = {"controller": 0, "learned": 1}
@@ -497,8 +497,8 @@ def _run_local(
         return None
 
     def ended(task: tuple[str, Any], result: Any, error: str | None) -> None:
-        kind, item = task
-        if kind == "job":
+        tag, item = task
+        if tag == "job":
             finished(item, result, error)
             return
         for spec in planned(item[0], result, error):

@@ -29,7 +29,8 @@ Which module holds what:
   (multiple shooting on the env's own exact map), replayed in the env; :func:`episode_references`
   (with :class:`EpisodeNLP`, :func:`episode_nlp`), the same optimum per leaderboard episode
   (seed: reference record, perturbed parameters), one NLP per env structure built from
-  ``Function.map`` of the env's one-step map and re-solved per seed;
+  ``Function.map`` of the env's one-step map and re-solved per seed; :func:`certify_episode`, the
+  rig's solve path of the certifier (:func:`baselines.certified.solve_reference`);
 - :mod:`~baselines.hydraulic_rig.builders`: the leaderboard's builders :func:`build_p_loop`,
   :func:`build_p_loop_ekf_id`, :func:`build_ff_fb`, :func:`build_nmpc`, :func:`build_certified`
   (each ``(env) -> policy``; the suite is ``leaderboards/suites/hydraulic_rig.py``).

@@ -10,13 +10,17 @@
 - :mod:`~baselines.manutec_r3.tracking`: :class:`TrackingController` (computed torque on the
   Pinocchio model around a :class:`ReferenceTrajectory`) and :func:`make_tracking_controller`;
 - :mod:`~baselines.manutec_r3.episode_optimum`: :func:`episode_references`, the per-episode
-  optimum of the leaderboard (MinTime: the fewest control steps, :func:`min_time_controls`).
+  optimum of the leaderboard (MinTime: the fewest control steps, :func:`min_time_controls`;
+  its solve path of the certifier, :func:`certify_min_time`);
+- :mod:`~baselines.manutec_r3.builders`: the leaderboard's builders
+  :func:`build_tracking`, :func:`build_replay_closed_form` (each ``(env) -> policy``).
 
 Controllers follow the leaderboard interface (``name``, ``reset(seed)``, ``predict(obs) ->
 (action, None)``). The plain ``casadi.Opti`` collocation the solve times are measured against is
 ``benchmarks/manutec_r3_opti.py``; the suite is ``leaderboards/suites/manutec_r3.py``.
 """
 
+from baselines.manutec_r3.builders import build_replay_closed_form, build_tracking
 from baselines.manutec_r3.episode_optimum import (
     MIN_TIME_FREE_INTERVALS,
     MIN_TIME_PROBE_ITER,
@@ -73,6 +77,8 @@ __all__ = [
     "Result",
     "TrackingController",
     "bounds_inside",
+    "build_replay_closed_form",
+    "build_tracking",
     "episode_references",
     "fix_final_state",
     "linear_guess",

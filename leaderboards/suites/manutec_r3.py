@@ -5,15 +5,7 @@ the references."""
 
 from __future__ import annotations
 
-from typing import Any
-
-from baselines.manutec_r3 import (
-    ReplayController,
-    TrackingController,
-    episode_references,
-    make_replay_controller,
-    make_tracking_controller,
-)
+from baselines.manutec_r3 import build_replay_closed_form, build_tracking, episode_references
 from leaderboards.entries import FLOORS, GENERIC, LEARNED, plant_entry
 from leaderboards.suites import Suite, per_episode
 
@@ -23,28 +15,13 @@ REACH = "ocp_envs/ManutecR3Reach-v0"
 OBSTACLE = "ocp_envs/ManutecR3Obstacle-v0"
 
 
-def replay_closed_form(env: Any) -> ReplayController:
-    """The open-loop optimum of the literature task (exact rest at the target, 150 collocation
-    intervals, no safety margin, nominal payload) replayed in MuJoCo: a controller, not a
-    reference. It shows what the literature's plan is worth on the env; where its constraints
-    are active (Obstacle's collision spheres, some Reach draws' speed bounds) the replay may
-    overstep them by the integrator's error, and those episodes score as infeasible."""
-    return make_replay_controller(env, dynamics="closed")
-
-
-def tracking(env: Any) -> TrackingController:
-    """Computed-torque tracking (Pinocchio M(q), nominal payload) of the closed-form optimum
-    planned 2 % inside the speed bounds (Reach: planned at each episode's first step)."""
-    return make_tracking_controller(env)
-
-
 SUITE = Suite(
     name="manutec-r3",
     env_ids=(MIN_ENERGY, MIN_TIME, REACH, OBSTACLE),
     entries=(
         GENERIC["certified-optimum"],
-        plant_entry("tracking", "controller", tracking),
-        plant_entry("replay-closed-form", "controller", replay_closed_form),
+        plant_entry("tracking", "controller", build_tracking),
+        plant_entry("replay-closed-form", "controller", build_replay_closed_form),
         *LEARNED,
         *FLOORS,
     ),
