@@ -271,6 +271,19 @@ def test_certified_optimum_is_below_every_controller():
         assert opt.replayed < infos[-1]["objective"]
 
 
+@pytest.mark.parametrize("env_id", [SINE, "ocp_envs/HydraulicRigSine10ms-v0"])
+def test_the_registrys_certified_value_is_the_default_episodes_optimum(env_id):
+    """``ocp-envs list``, the README, the docstring and docs/models/hydraulic_rig.md state one
+    J* for the default 5 s sine (1 ms control, and each action held 10 ms): the episode NLP's
+    optimum on the env's own map, replayed in the env (its objective is the replayed one)."""
+    from baselines.hydraulic_rig import episode_references
+    from ocp_envs.registry import get_info
+
+    ref = episode_references(env_id, {}, [1000], jit=False)[1000]
+    assert ref.success, ref.message
+    assert ref.objective == pytest.approx(get_info(env_id).certified, rel=1e-9)
+
+
 def test_seismic_records_stay_within_limits():
     for i in EVALUATION_RECORDS:
         d = evaluation_record(i, 10.0, 0.1, 0.5)

@@ -299,7 +299,11 @@ def test_pinocchio_model_optima_equal_the_closed_form_optima():
 
 
 # ---- MuJoCo execution ---------------------------------------------------------------------------
-def test_replay_of_the_optimum_in_mujoco():
+def test_replay_of_the_literature_tasks_optimum_in_mujoco():
+    """The literature task's optimum (exact rest at the target, docs/models/manutec_r3.md
+    §Reference values) replayed open loop lands on the target; its return is -J, nothing
+    hidden. (The env's certified J*, inside the target ball, is replayed in the env by
+    tests/test_contract.py.)"""
     env = gym.make(IDS[0])
     env.reset(seed=0)
     # the closed-form optimum on the env's 5 ms grid, open loop: MuJoCo has the same dynamics,
@@ -311,7 +315,8 @@ def test_replay_of_the_optimum_in_mujoco():
     assert info["distance"] < 1e-7
     assert info["objective"] == pytest.approx(plan.objective, rel=1e-8)
     assert info["objective"] == pytest.approx(20.4058, abs=2e-3)  # §Reference values [V], N = 100
-    assert total == pytest.approx(-(info["objective"] + 1e4 * info["distance"] ** 2), abs=1e-9)
+    assert info["l1_violation"] == 0.0  # inside the target ball, no bound crossed
+    assert total == pytest.approx(-info["objective"], abs=1e-9)
     assert worst <= 0
     # the optimum of the Pinocchio model: the same controls, the same landing
     env.reset(seed=0)
@@ -543,3 +548,32 @@ def test_the_tolerance_argument_reaches_the_terminal_constraint(eid):
     assert info["distance"] == pytest.approx(env.unwrapped.distance(), rel=1e-12)
     _, _, _, _, info = env.step(np.array([1.0, -2.0, 0.5]))
     assert info["distance"] == pytest.approx(env.unwrapped.distance(), rel=1e-12)
+
+
+@pytest.mark.parametrize("payload", [0.0, 7.5])
+def test_the_optimisers_rk4_map_is_mujocos_step(payload):
+    """The certifier and NMPC optimise over ``env.unwrapped.simulator`` (the closed form by
+    RK4, the env's substeps); MuJoCo steps the env with its own RK4 on the MJCF generated from
+    the same parameter table: one control step of each from random states and voltages agree
+    to rounding, so an optimum of the CasADi map is the optimum of the MuJoCo env."""
+    env = gym.make(IDS[0])
+    u = env.unwrapped
+    m = u.problem.model
+    x, v, p = ca.SX.sym("x", m.nx), ca.SX.sym("u", m.nu), ca.SX.sym("p", m.np)
+    w, r = ca.SX(m.nw, 1), ca.SX(u.problem.nr, 1)
+    xn, _ = u.simulator.transition(x, v, w, w, p, r, r)
+    step = ca.Function("step", [x, v, p], [xn])
+    pvec = u.problem.parameters.as_array().copy()
+    pvec[m.parameter_names.index("m_L")] = payload
+    rng = np.random.default_rng(7)
+    lo, hi = m.control_bounds
+    worst = 0.0
+    for _ in range(10):
+        x0 = np.concatenate([rng.uniform(-2.0, 2.0, 3), rng.uniform(-2.0, 2.0, 3)])
+        volts = rng.uniform(lo, hi)
+        u.physics.reset(x0, pvec)
+        reached = np.empty(6)
+        u.physics.step(volts, reached)
+        ours = np.asarray(step(x0, volts, pvec)).ravel()
+        worst = max(worst, float(np.max(np.abs(reached - ours) / (1.0 + np.abs(ours)))))
+    assert worst < 1e-12, worst
