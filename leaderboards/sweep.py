@@ -326,6 +326,14 @@ def run_sweep(
     store = ResultsStore(db)
     if dump is not None and (Path(dump) / "meta.json").is_file():
         log(f"{store.load(dump)} finished job(s) loaded from {dump}")
+        revisions = sorted({j["git_revision"] for j in store.jobs()})
+        here = git_revision()
+        if revisions and revisions != [here]:
+            log(
+                f"note: the stored jobs ran at {', '.join(revisions)}; this sweep runs at {here}: "
+                "the report will name every revision (run from a checkout of the stored one "
+                "to keep the report to one)"
+            )
     # checked against (and recorded in) the store before anything is computed
     done = store.claim_sweep(sweep_args(env_ids, entries, budget, seeds), resume)
     work = Path(work_dir).resolve()

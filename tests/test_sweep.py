@@ -261,6 +261,7 @@ def test_a_sweep_resumes_from_a_partial_dump_with_the_same_rows(tmp_path, refere
     ).stdout  # fmt: skip
     assert f"{kept} finished job(s) loaded from {dump}" in out
     assert f"({kept} already done)" in out
+    assert "note: the stored jobs ran at" not in out  # the same revision as this sweep's
     assert rows(ResultsStore(db)) == rows(reference_store)
     # every job is in the dump again, and a store loaded from it alone has every row
     assert sorted(p.name for p in (dump / "jobs").iterdir()) == [p.name for p in jobs]
