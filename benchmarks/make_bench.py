@@ -51,8 +51,28 @@ BENCHMARKS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("solve_all", ()),
     ("rl_throughput", ()),
     ("rl_backends", ()),
+    (
+        "rl_backends_plateau",
+        ("--to-plateau", "2", "--algos", "sac", "--variants", "yaml,utd-0.5,utd-0.25,net-64"),
+    ),
 )
 """Every benchmark of ``make bench`` and its arguments, in the order of BENCHMARKS.md."""
+
+SCRIPT = {"rl_backends_plateau": "rl_backends"}
+"""Sections that run another section's script (with other arguments)."""
+TITLE = {
+    "rl_backends_plateau": "RL training to the plateau: SB3 against sbx, and the update-to-data "
+    "ratio and network size of SAC, at equal final score"
+}
+"""Their titles (the method is the script's docstring)."""
+RUNS = {
+    "rl_backends_plateau": (
+        1,
+        "one run trains 16 SAC agents to the plateau, about an hour; its training seeds are its "
+        "rounds",
+    )
+}
+"""Sections run this many times whatever ``--runs`` says, and why (the section says it)."""
 
 HEADER = """# Benchmarks
 
@@ -75,10 +95,11 @@ says whether the runs' ranges of a target's ratio overlap.
 
 def _docstring(name: str) -> tuple[str, str]:
     """(title, method) of ``benchmarks/<name>.py`` from its module docstring."""
-    tree = ast.parse((BENCH / f"{name}.py").read_text(encoding="utf-8"))
+    script = SCRIPT.get(name, name)
+    tree = ast.parse((BENCH / f"{script}.py").read_text(encoding="utf-8"))
     doc = ast.get_docstring(tree) or name
     title, _, rest = doc.partition("\n")
-    return title.strip().rstrip("."), rest.strip()
+    return TITLE.get(name, title.strip().rstrip(".")), rest.strip()
 
 
 def _git_revision(out: Path = OUT) -> str:
@@ -106,12 +127,13 @@ def run_one(name: str, args: tuple[str, ...], runs: int) -> dict[str, Any]:
                 "OCP_BENCH_CACHE": str(BENCH / ".cache" / name),
                 "PYTHONPATH": str(ROOT),
             }
-            cmd = [sys.executable, str(BENCH / f"{name}.py"), *args]
+            script = SCRIPT.get(name, name)
+            cmd = [sys.executable, str(BENCH / f"{script}.py"), *args]
             print(f"[{name} run {r + 1}/{runs}] {' '.join(cmd[1:])}", flush=True)
             t0 = time.perf_counter()
             proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
             wall = time.perf_counter() - t0
-            path = Path(tmp) / f"{name}.json"
+            path = Path(tmp) / f"{script}.json"
             record = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else None
         raw = proc.stdout + (f"\n[stderr]\n{proc.stderr}" if proc.returncode else "")
         print(proc.stdout, end="", flush=True)
@@ -137,10 +159,12 @@ def section(result: dict[str, Any]) -> str:
     """The markdown section of one benchmark."""
     name, args, runs = result["name"], result["args"], result["runs"]
     title, method = _docstring(name)
-    cmd = " ".join(["python", f"benchmarks/{name}.py", *args])
+    cmd = " ".join(["python", f"benchmarks/{SCRIPT.get(name, name)}.py", *args])
     when = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
     lines = [f"<!-- bench:{name} -->", f"## {title}", "", method, ""]
     lines += [f"Command: `{cmd}`; measured {when} at git revision {_git_revision()}.", ""]
+    if name in RUNS:
+        lines += [f"Run {RUNS[name][0]} time(s) whatever `--runs` says: {RUNS[name][1]}.", ""]
     records = [r["record"] for r in runs]
     failed = [i + 1 for i, r in enumerate(runs) if r["rc"] or r["record"] is None]
     if failed:
@@ -216,7 +240,7 @@ def main(argv: list[str] | None = None) -> int:
             if name in kept:
                 sections.append(kept[name])
             continue
-        result = run_one(name, bargs, args.runs)
+        result = run_one(name, bargs, RUNS[name][0] if name in RUNS else args.runs)
         status |= any(r["rc"] for r in result["runs"])
         sections.append(section(result))
         # written after every benchmark: a failure later loses nothing measured before it

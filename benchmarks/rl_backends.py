@@ -22,8 +22,8 @@ adds Gymnasium's pendulum (and doubles the time). Without sbx installed (``pip i
 ".[jax]"``; the project does not depend on it) only the SB3 series are measured, and the run
 says so.
 
-Trained to the plateau, at equal final score (not run by ``make bench``: every run trains for
-minutes, more than a default run's budget):
+Trained to the plateau, at equal final score (``make bench`` runs it once, as its own section
+``rl_backends_plateau``, with every variant below: each run trains for minutes):
 
     .venv/bin/python benchmarks/rl_backends.py --to-plateau 2 --algos sac \\
         --envs ocp_envs/BatchReactor-v0
