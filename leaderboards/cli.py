@@ -180,6 +180,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
         write=args.write,
         timeout=args.timeout,
         progress=lambda line: print(line, file=sys.stderr, flush=True),
+        backend=args.backend,
     )
     s = res.summary
     best, cur = s["best"], s["current_entry"]
@@ -209,10 +210,12 @@ def _grouped(values: dict[str, int], unit: str) -> str:
     return f"{common:,} {plural}" + (f" ({'; '.join(others)})" if others else "")
 
 
-def budget_note(budget: str, env_ids: Sequence[str]) -> str:
+def budget_note(
+    budget: str, env_ids: Sequence[str], rl_backends: dict[str, str] | None = None
+) -> str:
     """The RL training budgets of a sweep, read from the hyperparameter files: each
     algorithm's env steps per training seed and the training seeds, per env where they
-    differ."""
+    differ, and the training library of each algorithm that is not SB3."""
     from pathlib import Path
 
     import yaml
@@ -247,7 +250,10 @@ def budget_note(budget: str, env_ids: Sequence[str]) -> str:
     seeds_of = {e: len(suite_for(e).seeds_of(GENERIC[ALGOS[0]], budget)) for e in env_ids}
     seeds = _grouped(seeds_of, "training seeds") if seeds_of else "no training seeds"
     cap = ", each a cap: training stops at its plateau" if parts else ""
-    return f"{budget} ({'; '.join(parts)} per training seed{cap}; {seeds}; {where})"
+    other = sorted((a, b) for a, b in (rl_backends or {}).items() if b != "sb3")
+    libs = [f"{a.upper()} trained with {b}" for a, b in other]
+    lib = f"; {', '.join(libs)} (the others with stable-baselines3)" if libs else ""
+    return f"{budget} ({'; '.join(parts)} per training seed{cap}; {seeds}{lib}; {where})"
 
 
 def _cmd_leaderboard(args: argparse.Namespace) -> int:
@@ -270,6 +276,12 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
     if args.export:
         check_export_path(args.export)
     seeds = eval_seeds(episodes)
+    backends = {}
+    for item in args.rl_backend or []:
+        algo, sep, backend = item.partition("=")
+        if not sep or not algo or not backend:
+            raise ValueError(f"--rl-backend {item!r}: expected ALGO=BACKEND, e.g. sac=sbx")
+        backends[algo.strip().lower()] = backend.strip().lower()
     db = args.db or f"results-{args.budget}.sqlite"
     entries = [e for part in (args.entries or []) for e in part.split(",") if e] or None
     store = run_sweep(
@@ -284,13 +296,14 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
         seeds=seeds,
         work_dir=args.work_dir,
         dump=args.dump,
+        rl_backends=backends,
     )
     command = "ocp-envs " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     readme, index, scores = render(
         store,
         args.report_dir or f"leaderboard-{args.budget}",
         command,
-        budget_note(args.budget, args.env or default_env_ids()),
+        budget_note(args.budget, args.env or default_env_ids(), backends),
     )
     print_table(scores, "nominal")
     print_table(scores, "robust")
@@ -557,6 +570,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--write", action="store_true", help="write the winner into the YAML, if it wins"
     )
+    p.add_argument(
+        "--backend",
+        choices=("sb3", "sbx"),
+        default="sb3",
+        help="train every trial with stable-baselines3 (default) or sbx (JAX, the jax extra)",
+    )
     p.set_defaults(func=_cmd_tune)
     p = sub.add_parser(
         "identify",
@@ -660,6 +679,13 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="FOLDER",
         help="carry the sweep across machines: load this store dump into --db first, and write "
         "every finished job into it as it lands (commit the folder; see `ocp-envs store`)",
+    )
+    p.add_argument(
+        "--rl-backend",
+        action="append",
+        metavar="ALGO=BACKEND",
+        help="train a learned entry with another library, e.g. sac=sbx (JAX, the jax extra; "
+        "repeatable; default sb3 for every algorithm)",
     )
     p.set_defaults(func=_cmd_leaderboard)
     return parser

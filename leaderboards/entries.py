@@ -60,6 +60,7 @@ class EntryContext:
     reference_controls: dict[str, dict[int, np.ndarray]]  # split -> episode seed -> controls
     env_kwargs: dict[str, Any] = field(default_factory=dict)  # the leaderboard's env arguments
     plateau: dict[str, Any] | None = None  # the score's anchors (j_star, j_random, scale)
+    rl_backend: str = "sb3"  # a learned entry's training library (baselines.rl.train's backend)
 
 
 @dataclass(frozen=True)
@@ -170,6 +171,7 @@ def _learned(algo: str) -> Callable[[EntryContext], BuiltEntry]:
             budget=ctx.budget,
             env_kwargs=ctx.env_kwargs or None,
             plateau=plateau_criterion(ctx.plateau) if ctx.plateau else None,
+            backend=ctx.rl_backend,
         )
         policy = RLPolicy(out)
         policy.name = algo
@@ -181,6 +183,7 @@ def _learned(algo: str) -> Callable[[EntryContext], BuiltEntry]:
             curve,
             {
                 "algo": algo,
+                "backend": ctx.rl_backend,
                 "model": str(res.model_path),
                 "budget": ctx.budget,
                 "cap": res.plateau["cap"] if res.plateau else None,

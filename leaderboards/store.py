@@ -144,7 +144,16 @@ class StoreError(ValueError):
 
 BUSY_TIMEOUT_S = 60.0  # how long a writer waits for another process's transaction
 EXPORT_SUFFIXES = (".csv", ".json")
-SWEEP_LABELS = {"budget": "budget", "seeds": "episodes", "envs": "envs", "entries": "entries"}
+SWEEP_LABELS = {
+    "budget": "budget",
+    "seeds": "episodes",
+    "envs": "envs",
+    "entries": "entries",
+    "rl_backends": "RL backends",
+}
+OPTIONAL_ARGS = ("rl_backends",)
+"""Sweep arguments recorded only where they differ from their default: a stored sweep without
+one had the default (absent), so that a resume that asks for another is refused."""
 
 
 def default_url(path: str | Path = "results.sqlite") -> str:
@@ -168,6 +177,9 @@ def check_export_path(path: str | Path) -> Path:
 
 
 def _describe(key: str, value: Any) -> str:
+    if key == "rl_backends":
+        got = ", ".join(f"{a}={b}" for a, b in sorted((value or {}).items()))
+        return got or "sb3 for every algorithm"
     if value is None:
         return "all"
     if key == "seeds" and isinstance(value, list):
@@ -397,10 +409,11 @@ class ResultsStore:
             else:  # a file from before they were recorded, or a new one
                 stored = self._args_from_rows(con) if done else None
             if stored is not None and (done or resume):
-                differ = [k for k in stored if stored[k] != args.get(k)]
+                keys = [*stored, *(k for k in OPTIONAL_ARGS if k in args and k not in stored)]
+                differ = [k for k in keys if stored.get(k) != args.get(k)]
                 if differ:
                     parts = [
-                        f"{SWEEP_LABELS.get(k, k)}: stored {_describe(k, stored[k])}, "
+                        f"{SWEEP_LABELS.get(k, k)}: stored {_describe(k, stored.get(k))}, "
                         f"requested {_describe(k, args.get(k))}"
                         for k in differ
                     ]

@@ -33,7 +33,7 @@ import sys
 import threading
 import time
 import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from multiprocessing import get_context
@@ -67,6 +67,7 @@ class JobSpec:
     work_dir: str
     env_kwargs: dict[str, Any] | None = None  # the nominal split's env arguments
     plateau: dict[str, Any] | None = None  # a learned job's score anchors (plateau criterion)
+    rl_backend: str = "sb3"  # a learned job's training library (baselines.rl.train's backend)
 
     @property
     def key(self) -> str:
@@ -106,6 +107,7 @@ def run_job(spec: JobSpec) -> dict[str, Any]:
         },
         env_kwargs,
         spec.plateau,
+        spec.rl_backend,
     )
     built = entry.build(ctx)
     rows: list[dict[str, Any]] = []
@@ -200,7 +202,12 @@ def env_job_keys(env_id: str, names: Sequence[str], budget: str) -> list[str]:
 
 
 def plan_env(
-    env_id: str, names: Sequence[str], budget: str, seeds: Sequence[int], work_dir: str | Path
+    env_id: str,
+    names: Sequence[str],
+    budget: str,
+    seeds: Sequence[int],
+    work_dir: str | Path,
+    rl_backends: Mapping[str, str] | None = None,
 ) -> EnvPlan:
     """References and jobs of one env: its suite's (:mod:`leaderboards.suites`) references on
     both splits, the random floor if a learned entry needs it, one job per entry and training
@@ -255,6 +262,7 @@ def plan_env(
             str(work_dir),
             kwargs,
             anchors if own[name].kind == "learned" else None,
+            (rl_backends or {}).get(name, "sb3"),
         )
         for name in names
         for s in suite.seeds_of(own[name], budget)
@@ -301,13 +309,17 @@ def run_sweep(
     work_dir: str | Path = "runs",
     log: Callable[[str], None] = print,
     dump: str | Path | None = None,
+    rl_backends: Mapping[str, str] | None = None,
 ) -> ResultsStore:
     """Run every job not yet in ``db``; returns the store. Raises if a job failed (after
     writing all the others).
 
     ``dump``: a folder of :meth:`ResultsStore.dump` that carries the sweep across machines:
     what it holds is loaded into ``db`` first (a resume then skips those jobs), and every
-    reference record and finished job is written into it as it lands in the store."""
+    reference record and finished job is written into it as it lands in the store.
+
+    ``rl_backends``: the training library of a learned entry, by algorithm (``{"sac": "sbx"}``;
+    the others ``"sb3"``), part of the sweep's arguments (a resume cannot change it)."""
     from ocp_envs.registry import get_info
 
     if budget not in BUDGETS:
@@ -323,6 +335,7 @@ def run_sweep(
         for name in entries:
             if name not in known:
                 raise ValueError(f"unknown entry or algorithm {name!r}; known: {', '.join(known)}")
+    backends = check_rl_backends(rl_backends)
     store = ResultsStore(db)
     if dump is not None and (Path(dump) / "meta.json").is_file():
         log(f"{store.load(dump)} finished job(s) loaded from {dump}")
@@ -335,7 +348,7 @@ def run_sweep(
                 "to keep the report to one)"
             )
     # checked against (and recorded in) the store before anything is computed
-    done = store.claim_sweep(sweep_args(env_ids, entries, budget, seeds), resume)
+    done = store.claim_sweep(sweep_args(env_ids, entries, budget, seeds, backends), resume)
     work = Path(work_dir).resolve()
     chosen = list(entries) if entries else None
     todo: list[tuple[str, list[str]]] = []  # the envs to plan, each with its entries
@@ -390,12 +403,15 @@ def run_sweep(
         return [s for s in result.specs if s.key not in done]
 
     if backend == "local":
-        plans = [(env_id, names, budget, tuple(seeds), str(work)) for env_id, names in todo]
+        plans = [
+            (env_id, names, budget, tuple(seeds), str(work), backends) for env_id, names in todo
+        ]
         _run_local(plans, planned, workers, finished, taken)
     else:
         specs = []
         for env_id, names in todo:  # references in this process, then every job on Ray
-            specs += planned(env_id, *_guarded_plan((env_id, names, budget, seeds, str(work))))
+            plan = (env_id, names, budget, seeds, str(work), backends)
+            specs += planned(env_id, *_guarded_plan(plan))
         _run_ray(specs, workers, address, finished)
     if failures:
         raise RuntimeError(
@@ -406,15 +422,45 @@ def run_sweep(
 
 
 def sweep_args(
-    env_ids: Sequence[str], entries: Sequence[str] | None, budget: str, seeds: Sequence[int]
+    env_ids: Sequence[str],
+    entries: Sequence[str] | None,
+    budget: str,
+    seeds: Sequence[int],
+    rl_backends: Mapping[str, str] | None = None,
 ) -> dict[str, Any]:
-    """The arguments that define a sweep's rows, as the store keeps them."""
-    return {
+    """The arguments that define a sweep's rows, as the store keeps them (the RL backends only
+    where one is not SB3, so that a store of a sweep from before the option resumes)."""
+    out: dict[str, Any] = {
         "budget": budget,
         "seeds": sorted({int(s) for s in seeds}),
         "envs": sorted(set(env_ids)),
         "entries": sorted(set(entries)) if entries else None,
     }
+    other = {a: b for a, b in sorted((rl_backends or {}).items()) if b != "sb3"}
+    if other:
+        out["rl_backends"] = other
+    return out
+
+
+def check_rl_backends(rl_backends: Mapping[str, str] | None) -> dict[str, str]:
+    """``rl_backends`` checked: algorithms of :data:`~baselines.rl.algorithms.ALGOS`, backends
+    of :data:`~baselines.rl.algorithms.BACKENDS`, the chosen backend installed."""
+    import importlib.util
+
+    from baselines.rl.algorithms import ALGOS, BACKENDS
+
+    out = {}
+    for algo, backend in (rl_backends or {}).items():
+        if algo not in ALGOS:
+            raise ValueError(f"RL backend for {algo!r}: unknown algorithm; allowed: {ALGOS}")
+        if backend not in BACKENDS:
+            raise ValueError(f"RL backend {backend!r} for {algo}: allowed: {', '.join(BACKENDS)}")
+        if backend == "sbx" and importlib.util.find_spec("sbx") is None:
+            raise ValueError(
+                f"RL backend sbx for {algo}: sbx is not installed (pip install -e '.[jax]')"
+            )
+        out[algo] = backend
+    return out
 
 
 PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
@@ -453,7 +499,7 @@ def _guarded(spec: JobSpec) -> tuple[dict[str, Any] | None, str | None]:
         return None, traceback.format_exc()
 
 
-PlanArgs = tuple[str, Sequence[str], str, Sequence[int], str]
+PlanArgs = tuple[str, Sequence[str], str, Sequence[int], str, Mapping[str, str]]
 """The arguments of :func:`plan_env`: env id, entries, budget, evaluation seeds, work dir."""
 
 

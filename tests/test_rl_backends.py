@@ -62,3 +62,26 @@ def test_sbx_refuses_torch_classes_in_policy_kwargs(tmp_path):
             backend="sbx",
             hyperparams={"policy_kwargs": "dict(net_arch=[8], activation_fn=nn.Tanh)"},
         )
+
+
+def test_a_sweep_trains_its_learned_entry_with_the_chosen_backend(tmp_path, monkeypatch):
+    """``ocp-envs leaderboard --rl-backend sac=sbx``: the learned job trains with sbx (its
+    saved run and the job's config say so), the sweep's arguments record it, and the report's
+    budget line names it."""
+    pytest.importorskip("sbx")
+    from leaderboards.cli import budget_note
+    from leaderboards.sweep import run_sweep
+
+    monkeypatch.setenv("OCP_ENVS_CACHE", str(tmp_path / "cache"))
+    store = run_sweep(
+        [ID], ["sac"], db=tmp_path / "s.sqlite", workers=1, seeds=(1000,),
+        work_dir=tmp_path / "runs", log=lambda s: None, rl_backends={"sac": "sbx"},
+    )  # fmt: skip
+    jobs = [j for j in store.jobs() if j["entry"] == "sac"]  # beside them: the random floor
+    assert len(jobs) == 3  # the batch reactor's training seeds at the quick budget
+    assert {json.loads(j["config"])["backend"] for j in jobs} == {"sbx"}
+    run = json.loads((tmp_path / "runs" / "models" / ID.replace("/", "__") / "sac-0" /
+                      "config.json").read_text())  # fmt: skip
+    assert run["backend"] == "sbx"
+    assert store.sweep_args()["rl_backends"] == {"sac": "sbx"}
+    assert "SAC trained with sbx" in budget_note("quick", [ID], {"sac": "sbx"})

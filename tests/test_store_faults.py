@@ -256,6 +256,35 @@ def test_resume_checks_budget_entries_envs_also_in_files_without_recorded_argume
 
 
 # ---- damaged, read-only and shared files ------------------------------------------------------
+def test_resume_with_another_rl_backend_is_refused(copy):
+    """The RL backends are recorded only where they are not SB3: a store of an SB3 sweep (the
+    floors here) refuses a resume that trains SAC with sbx, and takes one that asks for sb3."""
+    from leaderboards.sweep import sweep_args
+
+    store = ResultsStore(copy)
+    with pytest.raises(
+        StoreError, match="RL backends: stored sb3 for every algorithm, requested sac=sbx"
+    ):
+        store.claim_sweep(sweep_args([ID], FLOORS, "quick", SEEDS, {"sac": "sbx"}), resume=True)
+    assert store.claim_sweep(sweep_args([ID], FLOORS, "quick", SEEDS, {"sac": "sb3"}), True)
+    assert "rl_backends" not in store.sweep_args()
+
+
+def test_bad_rl_backends_are_named_before_any_work(tmp_path):
+    from leaderboards.sweep import check_rl_backends
+
+    with pytest.raises(ValueError, match="'a2c': unknown algorithm"):
+        check_rl_backends({"a2c": "sbx"})
+    with pytest.raises(ValueError, match="RL backend 'jax' for sac: allowed: sb3, sbx"):
+        check_rl_backends({"sac": "jax"})
+    db = tmp_path / "never.sqlite"
+    proc = run_cli(cli(db, tmp_path, FLOORS, 2, "--rl-backend", "sac"))
+    assert_clear_error(proc, "--rl-backend 'sac': expected ALGO=BACKEND")
+    proc = run_cli(cli(db, tmp_path, FLOORS, 2, "--rl-backend", "sac=torch"))
+    assert_clear_error(proc, "RL backend 'torch' for sac: allowed: sb3, sbx")
+    assert not db.exists()
+
+
 def test_damaged_file_gives_one_clear_error_and_is_left_as_it_is(copy, tmp_path):
     data = bytearray(copy.read_bytes())
     n = len(data)

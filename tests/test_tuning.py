@@ -218,6 +218,7 @@ def test_search_space_holds_every_current_entry():
         ({"sampler_seed": -3}, "sampler_seed = -3 must be an integer >= 0"),
         ({"timeout": 0}, "timeout = 0 must be a number of seconds > 0"),
         ({"storage": "study.json"}, "storage = 'study.json' must be a SQLite file"),
+        ({"backend": "jax"}, "backend = 'jax' is not supported; allowed: sb3, sbx"),
     ],
 )
 def test_bad_arguments_are_named(kwargs, message, tmp_path):
@@ -289,3 +290,14 @@ def test_an_infeasible_best_is_never_written(hp_dir, monkeypatch):
     assert res.summary["best"]["trial"] == 1 and res.summary["best"]["infeasible_episodes"] == 1
     assert res.written is False and "never written" in res.summary["written_why"]
     assert path.read_text() == before
+
+
+def test_a_study_on_sbx_records_its_backend(tmp_path):
+    """``ocp-envs tune --backend sbx``: every trial trains with sbx; the study's settings and
+    summary say so, and a resume on SB3 is refused (other settings)."""
+    pytest.importorskip("sbx")
+    kw = {"n_trials": 1, "train_steps": STEPS, "eval_seeds": (2000,)}
+    res = tuning.tune(ENV_ID, "ppo", storage=tmp_path / "s.sqlite", backend="sbx", **kw)
+    assert res.summary["backend"] == "sbx"
+    with pytest.raises(ValueError, match="other settings"):
+        tuning.tune(ENV_ID, "ppo", storage=tmp_path / "s.sqlite", **kw)

@@ -548,6 +548,7 @@ def _objective(
     train_seeds: tuple[int, ...],
     eval_seeds: tuple[int, ...],
     env_kwargs: Mapping[str, Any],
+    backend: str = "sb3",
 ) -> Callable[[Trial], float]:
     space = SEARCH_SPACES[algo]
 
@@ -572,6 +573,7 @@ def _objective(
                         env_kwargs=dict(env_kwargs) or None,
                         tensorboard=False,
                         hyperparams=overrides or None,
+                        backend=backend,
                     )
                     scores.append(evaluate_run(d, env_id, eval_seeds, env_kwargs))
                 if i + 1 < len(train_seeds):
@@ -652,6 +654,7 @@ def tune(
     summary_path: str | Path | None = None,
     hyperparams_path: str | Path | None = None,
     progress: Callable[[str], None] | None = None,
+    backend: str = "sb3",
 ) -> TuneResult:
     """Run (or resume) the Optuna study of ``algo`` on ``env_id`` and summarise it; see the
     module's docstring for the search space, the value and the writing rule.
@@ -676,11 +679,17 @@ def tune(
         hyperparams_path: the YAML file to read the current entry from and to write into
             (default ``hyperparams/<algo>.yml``).
         progress: called with one line per finished trial.
+        backend: the training library of every run (:func:`~baselines.rl.train`'s
+            ``backend``: ``"sb3"`` or ``"sbx"``, the jax extra); part of the study's settings.
 
     Raises:
         ValueError: a bad argument (the message names it and the allowed values), or a
             storage whose study was made with other settings.
     """
+    from baselines.rl.algorithms import BACKENDS
+
+    if backend not in BACKENDS:
+        raise ValueError(f"backend = {backend!r} is not supported; allowed: {', '.join(BACKENDS)}")
     algo = _check_algo(algo)
     env_id = _check_env(env_id)
     n_trials = _check_int(n_trials, "n_trials", *TRIALS_RANGE)
@@ -712,6 +721,7 @@ def tune(
         "env_kwargs": json.loads(json.dumps(env_kwargs, default=str)),
         "search_space": search_space(algo),
         "feasibility_tol": FEASIBILITY_TOL,
+        "backend": backend,
     }
     study_name = f"{algo}__{name}"
     optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -764,7 +774,9 @@ def tune(
             + f", {t.user_attrs.get('core_seconds', 0):.0f} core-s"
         )
 
-    objective = _objective(env_id, algo, base, train_steps, train_seeds, eval_seeds, env_kwargs)
+    objective = _objective(
+        env_id, algo, base, train_steps, train_seeds, eval_seeds, env_kwargs, backend
+    )
     threads = torch.get_num_threads()
     torch.set_num_threads(1)  # as train(): one core, evaluation included
     started, revision = utc_now(), git_revision()
@@ -833,7 +845,8 @@ def tune(
         reason = f"{env_id} tuned with Optuna ({near})"
         comment = textwrap.wrap(
             f"Tuned with Optuna (TPE; baselines/rl/tuning.py) at {train_steps} env steps per "
-            f"run, {len(train_seeds)} training seed(s), {len(trials)} trials: trial "
+            f"run{'' if backend == 'sb3' else f' on {backend}'}, {len(train_seeds)} training "
+            f"seed(s), {len(trials)} trials: trial "
             f"{best.number}, value {best.value:.6g} against {cur_t.value:.6g} for the entry "
             f"before (trial {cur_t.number}). Study: {shown}",
             width=94,
@@ -861,6 +874,7 @@ def tune(
             "interrupted_marked_failed_this_call": interrupted,
         },
         "train_steps_per_run": train_steps,
+        "backend": backend,
         "train_seeds": list(train_seeds),
         "eval_seeds": list(eval_seeds),
         "env_kwargs": settings["env_kwargs"],
