@@ -181,6 +181,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
         timeout=args.timeout,
         progress=lambda line: print(line, file=sys.stderr, flush=True),
         backend=args.backend,
+        env_kwargs=parse_env_args(args.arg),
     )
     s = res.summary
     best, cur = s["best"], s["current_entry"]
@@ -552,6 +553,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--env", required=True, help="env id, e.g. ocp_envs/BatchReactor-v0")
     p.add_argument("--algo", required=True, help="ppo, sac or td3")
+    p.add_argument(
+        "--arg",
+        action="append",
+        metavar="NAME=VALUE",
+        help="env argument of training and evaluation (repeatable), e.g. the leaderboard's: "
+        "--arg duration=1.0",
+    )
     p.add_argument("--trials", type=int, default=20, help="trials to run in this call (20)")
     p.add_argument("--steps", type=int, help="env steps per run (default: the quick budget)")
     p.add_argument(

@@ -219,6 +219,7 @@ def test_search_space_holds_every_current_entry():
         ({"timeout": 0}, "timeout = 0 must be a number of seconds > 0"),
         ({"storage": "study.json"}, "storage = 'study.json' must be a SQLite file"),
         ({"backend": "jax"}, "backend = 'jax' is not supported; allowed: sb3, sbx"),
+        ({"env_kwargs": {"n_steps": -3}}, r"n_steps = -3 is outside the allowed range"),
     ],
 )
 def test_bad_arguments_are_named(kwargs, message, tmp_path):

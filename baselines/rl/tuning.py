@@ -702,6 +702,10 @@ def tune(
     ):
         raise ValueError(f"timeout = {timeout!r} must be a number of seconds > 0 (or None)")
     env_kwargs = dict(env_kwargs or {})
+    try:  # bad env arguments: one clear error now, not a failed trial each
+        gym.make(env_id, **env_kwargs).close()
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"env_kwargs = {env_kwargs!r} for {env_id}: {exc}") from exc
     hp_path = Path(hyperparams_path) if hyperparams_path is not None else hyperparams_file(algo)
     if not hp_path.is_file():
         raise ValueError(f"hyperparams_path = {str(hp_path)!r}: no such file")
