@@ -50,7 +50,7 @@ BENCHMARKS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("identification", ()),
     ("solve_all", ()),
     ("rl_throughput", ()),
-    ("rl_backends", ()),
+    ("rl_backends", ("--envs", "ocp_envs/BatchReactor-v0,ocp_envs/ManutecR3MinEnergy-v0")),
     (
         "rl_backends_plateau",
         ("--to-plateau", "2", "--algos", "sac", "--variants", "yaml,utd-0.5,utd-0.25,net-64"),
