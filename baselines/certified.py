@@ -573,11 +573,24 @@ def _verdict(run: SolveRun, clock: SolveClock, max_iter: int | None) -> str:
     return "certified"
 
 
-PlantSolvePath = Callable[
-    [gym.Env, str, dict[str, Any], int, "SolveClock", SolveMonitor, "int | None"], "SolveRun"
-]
-"""A plant's own solve path: ``(env, env_id, env_kwargs, seed, clock, monitor, max_iter) ->``
-:class:`SolveRun`, judged by the same verdict as the generic path."""
+@dataclass(frozen=True)
+class SolveRequest:
+    """What a plant's own solve path gets: the env (made with ``env_kwargs``), the episode's
+    seed, the clock of the time limit, the monitor of every NLP solve (it applies
+    ``max_iter``) and the iteration cap."""
+
+    env: gym.Env
+    env_id: str
+    env_kwargs: dict[str, Any]
+    seed: int
+    clock: SolveClock
+    mon: SolveMonitor
+    max_iter: int | None = None
+
+
+PlantSolvePath = Callable[[SolveRequest], SolveRun]
+"""A plant's own solve path: a :class:`SolveRequest` in, the :class:`SolveRun` it found out,
+judged by the same verdict as the generic path."""
 
 
 def _plant_solve_path(env: gym.Env) -> PlantSolvePath | None:
@@ -633,7 +646,7 @@ def solve_reference(
         path = _plant_solve_path(env)
         with monitoring(mon):
             if path is not None:
-                run = path(env, env_id, dict(env_kwargs), seed, clock, mon, max_iter)
+                run = path(SolveRequest(env, env_id, dict(env_kwargs), seed, clock, mon, max_iter))
             else:
                 run = _solve_generic(env, seed, solver, clock, mon, collocation_variables)
         status = _verdict(run, clock, max_iter)

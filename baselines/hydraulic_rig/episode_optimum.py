@@ -29,14 +29,13 @@ from baselines.certified import (
     RESTART_RTOL,
     SOLVE_SHARE,
     EpisodeOptimum,
-    SolveClock,
+    SolveRequest,
     SolveRun,
     ipopt_converged,
     rel_gap,
 )
 from baselines.hydraulic_rig.common import rig_parameters, rig_parameters_of
 from baselines.hydraulic_rig.controllers import FeedforwardFeedback, ProportionalLoop
-from baselines.ocp import SolveMonitor
 from baselines.replay import replay, rollout
 from ocp_envs.core.compiled import compiled_library
 from ocp_envs.core.validation import check_int, check_number
@@ -443,20 +442,14 @@ def _solve_episode(
     return best
 
 
-def certify_episode(
-    env: gym.Env,
-    env_id: str,
-    env_kwargs: dict[str, Any],
-    seed: int,
-    clock: SolveClock,
-    mon: SolveMonitor,
-    max_iter: int | None = None,
-) -> SolveRun:
+def certify_episode(req: SolveRequest) -> SolveRun:
     """The rig's solve path of :func:`baselines.certified.solve_reference` (a
     :data:`~baselines.certified.PlantSolvePath`): :class:`EpisodeNLP` on the env's compiled
     step, warm-started from a feedforward + feedback rollout, with as many iterations as fit
     in the clock's time limit (at most ``max_iter``, else the NLP's 60), cross-checked by the
     same NLP from a P-loop rollout."""
+    env, seed, clock, max_iter = req.env, req.seed, req.clock, req.max_iter
+
     run = SolveRun(method="rig episode NLP (multiple shooting on the env's step)/ipopt")
     rig = env.unwrapped
     N = rig.problem.task.n_steps

@@ -17,7 +17,7 @@ import numpy as np
 
 from baselines.certified import (
     RESTART_RTOL,
-    SolveClock,
+    SolveRequest,
     SolveRun,
     diagnose,
     rel_gap,
@@ -106,7 +106,6 @@ def episode_references(
     that coincide (same start, target, payload) are solved once. ``success`` is the solver's
     convergence and the replay's success without violation (> 1e-9).
     """
-    import gymnasium as gym
 
     from baselines.certified import EpisodeOptimum
 
@@ -169,19 +168,14 @@ def episode_references(
         env.close()
 
 
-def certify_min_time(
-    env: gym.Env,
-    env_id: str,
-    env_kwargs: dict[str, Any],
-    seed: int,
-    clock: SolveClock,
-    mon: SolveMonitor,
-    max_iter: int | None = None,
-) -> SolveRun:
+def certify_min_time(req: SolveRequest) -> SolveRun:
     """MinTime's solve path of :func:`baselines.certified.solve_reference` (a
     :data:`~baselines.certified.PlantSolvePath`): the fewest steps to the target ball
     (:func:`episode_references`), cross-checked by its K-step NLP again. ``max_iter`` is
     applied by the monitor ``mon``."""
+    env, env_id, seed, clock, mon = req.env, req.env_id, req.seed, req.clock, req.mon
+    env_kwargs = req.env_kwargs
+
     u = env.unwrapped
     run = SolveRun(
         method="collocation on the Pinocchio model, replayed in MuJoCo (Radau d = 3)/ipopt"

@@ -1,5 +1,6 @@
 # PPO hyperparameters of ocp-envs (stable-baselines3), rl-zoo3 layout: top-level key = env id.
-# version: 2 (2026-12-15)
+# version: 3 (2026-12-22)
+# version 3: ocp_envs/HydraulicRigSine10ms-v0 tuned with Optuna (studies/ppo__HydraulicRigSine10ms-v0.yml)
 # version 2: ocp_envs/BatchReactor-v0 tuned with Optuna (studies/ppo__BatchReactor-v0.yml)
 #
 # Budget: n_timesteps is the full leaderboard's training budget per seed, in env steps (control
@@ -29,6 +30,24 @@ ocp_envs/BatchReactor-v0:
   clip_range: 0.2
   max_grad_norm: 0.5
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+
+ocp_envs/HydraulicRigSine10ms-v0:
+  # Tuned with Optuna (TPE; baselines/rl/tuning.py) at 20000 env steps per run, 2 training
+  # seed(s), 8 trials: trial 6, value -4.9726 against -30.8149 for the entry before (trial 0).
+  # Study: baselines/rl/hyperparams/studies/ppo__HydraulicRigSine10ms-v0.yml
+  n_timesteps: !!float 2e5
+  policy: 'MlpPolicy'
+  n_envs: 4
+  normalize: true
+  n_steps: 256
+  batch_size: 64
+  n_epochs: 20
+  gamma: 0.98
+  gae_lambda: 0.95
+  learning_rate: 0.00037
+  ent_coef: 0.001
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=dict(pi=[128, 128], vf=[128, 128]))"
 
 # For envs without an entry of their own: SB3's defaults for continuous control, gamma near 1.
 default:
