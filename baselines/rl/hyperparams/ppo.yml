@@ -1,5 +1,9 @@
 # PPO hyperparameters of ocp-envs (stable-baselines3), rl-zoo3 layout: top-level key = env id.
-# version: 3 (2026-12-22)
+# version: 7 (2026-12-22)
+# version 7: ocp_envs/TruckRideComfort-v0 tuned with Optuna (studies/ppo__TruckRideComfort-v0.yml)
+# version 6: ocp_envs/HydraulicRigSeismic-v0 tuned with Optuna (studies/ppo__HydraulicRigSeismic-v0.yml)
+# version 5: ocp_envs/HydraulicRigSine-v0 tuned with Optuna (studies/ppo__HydraulicRigSine-v0.yml)
+# version 4: ocp_envs/TruckRideComfort10ms-v0 tuned with Optuna (studies/ppo__TruckRideComfort10ms-v0.yml)
 # version 3: ocp_envs/HydraulicRigSine10ms-v0 tuned with Optuna (studies/ppo__HydraulicRigSine10ms-v0.yml)
 # version 2: ocp_envs/BatchReactor-v0 tuned with Optuna (studies/ppo__BatchReactor-v0.yml)
 #
@@ -48,6 +52,78 @@ ocp_envs/HydraulicRigSine10ms-v0:
   ent_coef: 0.001
   clip_range: 0.2
   policy_kwargs: "dict(net_arch=dict(pi=[128, 128], vf=[128, 128]))"
+
+ocp_envs/TruckRideComfort10ms-v0:
+  # Tuned with Optuna (TPE; baselines/rl/tuning.py) at 20000 env steps per run, 2 training
+  # seed(s), 8 trials: trial 2, value -0.0812122 against -7.70689 for the entry before (trial 0).
+  # Study: baselines/rl/hyperparams/studies/ppo__TruckRideComfort10ms-v0.yml
+  n_timesteps: !!float 2e5
+  policy: 'MlpPolicy'
+  n_envs: 4
+  normalize: true
+  n_steps: 1024
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.9999
+  gae_lambda: 0.95
+  learning_rate: !!float 1.7e-5
+  ent_coef: 0.001
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=dict(pi=[32, 32], vf=[32, 32]))"
+
+ocp_envs/HydraulicRigSine-v0:
+  # Tuned with Optuna (TPE; baselines/rl/tuning.py) at 20000 env steps per run, 2 training
+  # seed(s), 8 trials: trial 2, value -1372.47 against -23097.7 for the entry before (trial 0).
+  # Study: baselines/rl/hyperparams/studies/ppo__HydraulicRigSine-v0.yml
+  n_timesteps: !!float 2e5
+  policy: 'MlpPolicy'
+  n_envs: 4
+  normalize: true
+  n_steps: 1024
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.9999
+  gae_lambda: 0.95
+  learning_rate: !!float 1.7e-5
+  ent_coef: 0.001
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=dict(pi=[32, 32], vf=[32, 32]))"
+
+ocp_envs/HydraulicRigSeismic-v0:
+  # Tuned with Optuna (TPE; baselines/rl/tuning.py) at 20000 env steps per run, 2 training
+  # seed(s), 8 trials: trial 5, value -3535.82 against -65611.4 for the entry before (trial 0).
+  # Study: baselines/rl/hyperparams/studies/ppo__HydraulicRigSeismic-v0.yml
+  n_timesteps: !!float 2e5
+  policy: 'MlpPolicy'
+  n_envs: 4
+  normalize: true
+  n_steps: 256
+  batch_size: 128
+  n_epochs: 5
+  gamma: 0.9999
+  gae_lambda: 0.95
+  learning_rate: !!float 4.4e-5
+  ent_coef: 0.01
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=dict(pi=[128, 128], vf=[128, 128]))"
+
+ocp_envs/TruckRideComfort-v0:
+  # Tuned with Optuna (TPE; baselines/rl/tuning.py) at 20000 env steps per run, 2 training
+  # seed(s), 8 trials: trial 2, value -0.0746108 against -0.758579 for the entry before (trial 0).
+  # Study: baselines/rl/hyperparams/studies/ppo__TruckRideComfort-v0.yml
+  n_timesteps: !!float 2e5
+  policy: 'MlpPolicy'
+  n_envs: 4
+  normalize: true
+  n_steps: 1024
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.9999
+  gae_lambda: 0.95
+  learning_rate: !!float 1.7e-5
+  ent_coef: 0.001
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=dict(pi=[32, 32], vf=[32, 32]))"
 
 # For envs without an entry of their own: SB3's defaults for continuous control, gamma near 1.
 default:
