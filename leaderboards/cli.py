@@ -235,8 +235,10 @@ def budget_note(
         if not path.is_file():
             continue
         data = yaml.safe_load(path.read_text()) or {}
-        for name, steps in (quick.get(algo) or {}).items():
-            if isinstance(data.get(name), dict):
+        budgets = quick.get(algo) or {}
+        for name in data:  # an entry the quick file does not list takes its default
+            steps = budgets.get(name, budgets.get("default"))
+            if isinstance(data.get(name), dict) and steps is not None:
                 data[name] = {**data[name], "quick_n_timesteps": steps}
         steps_of = {}
         for env_id in env_ids:

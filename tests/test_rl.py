@@ -389,3 +389,25 @@ def test_interrupted_run_leaves_no_config(ppo_run, tmp_path, monkeypatch):
     assert not list(out.glob(".config.json.*"))
     with pytest.raises(FileNotFoundError, match=r"config\.json"):
         RLPolicy(out)
+
+
+def test_every_entry_has_a_quick_budget_its_own_or_the_quick_files_default():
+    """An entry that quick.yml does not list (one the tuner wrote) takes quick.yml's default,
+    so that the quick leaderboard trains every env; listed ones keep their own."""
+    import yaml
+
+    from baselines.rl.algorithms import ALGOS
+    from baselines.rl.training import HYPERPARAMS_DIR
+
+    quick = yaml.safe_load((HYPERPARAMS_DIR / "quick.yml").read_text())
+    checked = 0
+    for algo in ALGOS:
+        entries = yaml.safe_load((HYPERPARAMS_DIR / f"{algo}.yml").read_text())
+        for name in entries:
+            if name == "default":
+                continue
+            own = quick[algo].get(name)
+            want = quick[algo]["default"] if own is None else own
+            assert load_hyperparams(algo, name)["quick_n_timesteps"] == want, (algo, name)
+            checked += own is None
+    assert checked >= 1  # the tuned rig and truck entries are not in quick.yml

@@ -178,17 +178,23 @@ def _entry(algo: str, env_id: str) -> tuple[dict[str, Any], dict[str, str]]:
     }
     entry = dict(entry)
     quick, quick_version = _read_yaml(QUICK_FILE)
-    steps = (quick.get(algo) or {}).get(name)
+    budgets = quick.get(algo) or {}
+    # an entry without a quick budget of its own (e.g. one the tuner just wrote) takes the
+    # quick file's default
+    quick_name = name if name in budgets else DEFAULT_ENTRY
+    steps = budgets.get(quick_name)
     if steps is not None:
         entry["quick_n_timesteps"] = steps
         source["quick_file"] = f"baselines/rl/hyperparams/{QUICK_FILE.name}"
         source["quick_version"] = quick_version
+        source["quick_entry"] = quick_name
     return entry, source
 
 
 def load_hyperparams(algo: str, env_id: str) -> dict[str, Any]:
     """The hyperparameters of ``algo`` for ``env_id``, as written in ``hyperparams/<algo>.yml``,
-    with the entry's quick budget from ``hyperparams/quick.yml`` as ``quick_n_timesteps``.
+    with the entry's quick budget from ``hyperparams/quick.yml`` as ``quick_n_timesteps`` (the
+    quick file's ``default`` for an entry it does not list).
 
     An env without its own entry gets the file's ``default`` entry, as long as ``env_id`` is a
     registered Gymnasium env (``config.json`` of a run records which entry was used).
