@@ -32,9 +32,17 @@ leaderboard: $(STAMP)
 
 # a long run (tens of core-hours): every finished job also lands in leaderboards/full-store/,
 # one file per job, so that a machine that keeps nothing loses nothing committed; rerun
-# (on the revision the dump's jobs name) to continue it
-leaderboard-full: $(STAMP)
+# (on the revision the dump's jobs name) to continue it. SAC and TD3 train with sbx (JAX):
+# twice SB3's steps per second at the same final score (BENCHMARKS.md, rl_backends_plateau)
+JAX_STAMP := $(VENV)/.installed-jax
+
+$(JAX_STAMP): $(STAMP)
+	$(PY) -m pip install --quiet -e ".[jax]"
+	touch $(JAX_STAMP)
+
+leaderboard-full: $(JAX_STAMP)
 	$(VENV)/bin/ocp-envs leaderboard --budget full --resume --db results-full.sqlite \
+		--rl-backend sac=sbx --rl-backend td3=sbx \
 		--dump leaderboards/full-store --report-dir leaderboards
 
 # every estimator on every identification experiment (3 seeds, basins of 20 guesses)
