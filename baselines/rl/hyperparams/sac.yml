@@ -1,5 +1,6 @@
 # SAC hyperparameters of ocp-envs (stable-baselines3), rl-zoo3 layout: top-level key = env id.
-# version: 2 (2026-12-15)
+# version: 3 (2026-12-22)
+# version 3: ocp_envs/HydraulicRigSine10ms-v0 tuned with Optuna (studies/sac__HydraulicRigSine10ms-v0.yml)
 # version 2: ocp_envs/BatchReactor-v0 tuned with Optuna (studies/sac__BatchReactor-v0.yml)
 #
 # Budget: n_timesteps is the full leaderboard's training budget per seed, in env steps (control
@@ -26,6 +27,24 @@ ocp_envs/BatchReactor-v0:
   train_freq: 1
   gradient_steps: 1
   ent_coef: 'auto_0.01'
+  policy_kwargs: "dict(net_arch=[256, 256])"
+
+ocp_envs/HydraulicRigSine10ms-v0:
+  # Tuned with Optuna (TPE; baselines/rl/tuning.py) at 10000 env steps per run on sbx, 2 training
+  # seed(s), 6 trials: trial 3, value -1261.7 against -3246.42 for the entry before (trial 0).
+  # Study: baselines/rl/hyperparams/studies/sac__HydraulicRigSine10ms-v0.yml
+  n_timesteps: !!float 1e5
+  policy: 'MlpPolicy'
+  normalize: false
+  learning_rate: !!float 1.2e-5
+  buffer_size: 300000
+  learning_starts: 100
+  batch_size: 64
+  tau: 0.02
+  gamma: 0.99
+  train_freq: 2
+  gradient_steps: 2
+  ent_coef: 'auto_0.001'
   policy_kwargs: "dict(net_arch=[256, 256])"
 
 # For envs without an entry of their own: rl-zoo3's usual SAC set-up, gamma near 1.
