@@ -1,5 +1,6 @@
 # SAC hyperparameters of ocp-envs (stable-baselines3), rl-zoo3 layout: top-level key = env id.
-# version: 3 (2026-12-22)
+# version: 4 (2026-12-22)
+# version 4: ocp_envs/TruckRideComfort10ms-v0 tuned with Optuna (studies/sac__TruckRideComfort10ms-v0.yml)
 # version 3: ocp_envs/HydraulicRigSine10ms-v0 tuned with Optuna (studies/sac__HydraulicRigSine10ms-v0.yml)
 # version 2: ocp_envs/BatchReactor-v0 tuned with Optuna (studies/sac__BatchReactor-v0.yml)
 #
@@ -46,6 +47,24 @@ ocp_envs/HydraulicRigSine10ms-v0:
   gradient_steps: 2
   ent_coef: 'auto_0.001'
   policy_kwargs: "dict(net_arch=[256, 256])"
+
+ocp_envs/TruckRideComfort10ms-v0:
+  # Tuned with Optuna (TPE; baselines/rl/tuning.py) at 10000 env steps per run on sbx, 2 training
+  # seed(s), 6 trials: trial 2, value -0.0686154 against -0.090827 for the entry before (trial 0).
+  # Study: baselines/rl/hyperparams/studies/sac__TruckRideComfort10ms-v0.yml
+  n_timesteps: !!float 1e5
+  policy: 'MlpPolicy'
+  normalize: false
+  learning_rate: !!float 2e-5
+  buffer_size: 300000
+  learning_starts: 250
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.9999
+  train_freq: 4
+  gradient_steps: 4
+  ent_coef: 'auto_0.1'
+  policy_kwargs: "dict(net_arch=[64, 64])"
 
 # For envs without an entry of their own: rl-zoo3's usual SAC set-up, gamma near 1.
 default:
