@@ -179,15 +179,16 @@ def test_an_env_without_an_entry_gets_one_before_default(hp_dir):
     tuning.write_entry("sac", env, {"tau": 0.02, "learning_rate": 1e-5}, "why", (), path)
     text = path.read_text()
     data = yaml.safe_load(text)
-    assert list(data) == [ENV_ID, env, "default"]
+    entries = [k for k in before if k != "default"]  # the file's own entries, kept in order
+    assert env not in before and list(data) == [*entries, env, "default"]
     assert data[env] == {**before["default"], "tau": 0.02, "learning_rate": 1e-5}
-    assert data[ENV_ID] == before[ENV_ID] and data["default"] == before["default"]
+    assert all(data[k] == before[k] for k in [*entries, "default"])
     assert text.index(f"{env}:") < text.index("# For envs without an entry")
     assert load_hyperparams("sac", env)["tau"] == 0.02
     # written again: replaced in place, version bumped again
     tuning.write_entry("sac", env, {"tau": 0.05}, "again", (), path)
     data = yaml.safe_load(path.read_text())
-    assert list(data) == [ENV_ID, env, "default"] and data[env]["tau"] == 0.05
+    assert list(data) == [*entries, env, "default"] and data[env]["tau"] == 0.05
     assert path.read_text().splitlines()[1].startswith(f"# version: {version + 2} (")
 
 
