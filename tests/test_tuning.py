@@ -192,6 +192,32 @@ def test_an_env_without_an_entry_gets_one_before_default(hp_dir):
     assert path.read_text().splitlines()[1].startswith(f"# version: {version + 2} (")
 
 
+def _write_many(path: str, env_ids: list[str]) -> None:
+    for i, env in enumerate(env_ids):
+        tuning.write_entry("sac", env, {"tau": 0.01 + i * 1e-3}, f"writer {env}", (), path)
+
+
+def test_studies_writing_one_file_at_once_lose_no_entry(hp_dir):
+    """Two processes (two studies of other envs) write entries of one file at the same time:
+    every entry lands, each with its own value, and the file still parses."""
+    import multiprocessing
+
+    path = hp_dir / "sac.yml"
+    ctx = multiprocessing.get_context("spawn")
+    groups = [[f"ocp_envs/Writer{w}Env{i}-v0" for i in range(12)] for w in range(2)]
+    procs = [ctx.Process(target=_write_many, args=(str(path), g)) for g in groups]
+    for p in procs:
+        p.start()
+    for p in procs:
+        p.join(timeout=120)
+    assert [p.exitcode for p in procs] == [0, 0]
+    data = yaml.safe_load(path.read_text())
+    for g in groups:
+        for i, env in enumerate(g):
+            assert data[env]["tau"] == pytest.approx(0.01 + i * 1e-3), env
+    assert list(data)[-1] == "default"
+
+
 def test_search_space_holds_every_current_entry():
     for algo in tuning.SEARCH_SPACES:
         for name in (ENV_ID, "default"):

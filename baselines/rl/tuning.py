@@ -55,6 +55,7 @@ Evaluation seeds default to :data:`TUNE_EVAL_SEEDS`, disjoint from the leaderboa
 from __future__ import annotations
 
 import ast
+import fcntl
 import inspect
 import json
 import math
@@ -489,6 +490,21 @@ def write_entry(
     the file is kept; the version line is bumped with ``reason``. Returns the file."""
     algo = _check_algo(algo)
     path = Path(path) if path is not None else hyperparams_file(algo)
+    # Studies of other envs run in parallel and write the same file: read, change and replace
+    # it under one lock, so that no study's entry is lost.
+    with open(path.with_name(f".{path.name}.lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        return _write_entry_locked(algo, env_id, overrides, reason, comment, path)
+
+
+def _write_entry_locked(
+    algo: str,
+    env_id: str,
+    overrides: Mapping[str, Any],
+    reason: str,
+    comment: Sequence[str],
+    path: Path,
+) -> Path:
     base, _ = _raw_entry(algo, env_id, path)
     entry = {**base, **dict(overrides)}
     block = render_entry(env_id, entry, comment)
