@@ -7,6 +7,9 @@ VENV   ?= .venv
 TORCH  ?= torch==2.13.0
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
+# pytest-xdist workers of `make test` (one test file per worker at a time: its module fixtures
+# are built once); auto = one per CPU core
+TEST_WORKERS ?= auto
 
 .PHONY: install test leaderboard leaderboard-full leaderboard-identification \
 	lint bench clean
@@ -23,7 +26,7 @@ $(STAMP): pyproject.toml
 test: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/lint-imports --no-logo
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 # every env at the quick budget (a demonstration of the whole pipeline; README: wall time);
 # --resume: a rerun continues (or just re-renders) the sweep in results-quick.sqlite

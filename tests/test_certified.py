@@ -100,11 +100,11 @@ def test_time_limit_stops_the_solver_and_the_process():
 
 def test_infeasible_payload_is_reported_infeasible_quickly(capsys):
     """Manutec r3 minimum energy in 0.53 s with a 15 kg payload is infeasible (the env's docs:
-    feasible up to about 5 kg); it used to run for over an hour."""
-    t0 = time.monotonic()
+    feasible up to about 5 kg); it used to run for over an hour. Quickly means within the
+    iteration limit: the verdict must come from Ipopt's iterations, not from the wall clock (the
+    time limit is only a guard, generous for a loaded machine)."""
     argv = ["solve", "ocp_envs/ManutecR3MinEnergy-v0", "--arg", "payload=15"]
-    assert main([*argv, "--max-iter", "30", "--time-limit", "60"]) == 3
-    assert time.monotonic() - t0 < 60
+    assert main([*argv, "--max-iter", "30", "--time-limit", "600"]) == 3
     captured = capsys.readouterr()
     status = captured.out.splitlines()[-1]
     assert status.startswith("status: infeasible: Maximum_Iterations_Exceeded")
