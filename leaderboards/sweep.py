@@ -35,7 +35,7 @@ import time
 import traceback
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
@@ -46,7 +46,7 @@ from baselines.rl.algorithms import BUDGETS
 from leaderboards.entries import EntryContext, all_entry_names, get_entry
 from leaderboards.evaluate import EVAL_SEEDS, run_batch, run_episode
 from leaderboards.store import ResultsStore, StoreError, machine
-from ocp_envs.provenance import git_revision, utc_now, versions
+from ocp_envs.provenance import git_revision, path_in_checkout, utc_now, versions
 
 BACKENDS = ("local", "ray")
 
@@ -68,6 +68,9 @@ class JobSpec:
     env_kwargs: dict[str, Any] | None = None  # the nominal split's env arguments
     plateau: dict[str, Any] | None = None  # a learned job's score anchors (plateau criterion)
     rl_backend: str = "sb3"  # a learned job's training library (baselines.rl.train's backend)
+    # checkout paths the job's git revision does not count as changes: the sweep's own dump
+    # folder, which fills with the finished jobs while the sweep runs
+    revision_ignore: tuple[str, ...] = ()
 
     @property
     def key(self) -> str:
@@ -151,7 +154,7 @@ def run_job(spec: JobSpec) -> dict[str, Any]:
         "config": json.dumps(built.config, default=str),
         "train_env_steps": built.train_env_steps,
         "train_seconds": built.train_seconds,
-        "git_revision": git_revision(),
+        "git_revision": git_revision(ignore=spec.revision_ignore),
         "versions": json.dumps(versions()),
         "machine": machine(),
         "started_at": started,
@@ -337,10 +340,12 @@ def run_sweep(
                 raise ValueError(f"unknown entry or algorithm {name!r}; known: {', '.join(known)}")
     backends = check_rl_backends(rl_backends)
     store = ResultsStore(db)
+    inside = path_in_checkout(dump) if dump is not None else None
+    ignore = (inside,) if inside else ()  # a dump inside the checkout keeps its revision clean
     if dump is not None and (Path(dump) / "meta.json").is_file():
         log(f"{store.load(dump)} finished job(s) loaded from {dump}")
         revisions = sorted({j["git_revision"] for j in store.jobs()})
-        here = git_revision()
+        here = git_revision(ignore=ignore)
         if revisions and revisions != [here]:
             log(
                 f"note: the stored jobs ran at {', '.join(revisions)}; this sweep runs at {here}: "
@@ -400,7 +405,7 @@ def run_sweep(
             return []
         _record(store, result, log)
         dumped([])
-        return [s for s in result.specs if s.key not in done]
+        return [replace(s, revision_ignore=ignore) for s in result.specs if s.key not in done]
 
     if backend == "local":
         plans = [

@@ -47,6 +47,29 @@ def git_revision(
     return f"{rev}-dirty" if status else rev
 
 
+def path_in_checkout(path: str | Path, checkout: Path | None = None) -> str | None:
+    """``path`` relative to the root of the git checkout holding ``checkout`` (this package
+    by default), or ``None`` when it lies outside it (or there is no checkout): the form that
+    :func:`git_revision`'s ``ignore`` takes."""
+    where = str(checkout or Path(__file__).resolve().parent)
+    try:
+        top = subprocess.run(
+            ["git", "-C", where, "rev-parse", "--show-toplevel"],
+            capture_output=True,
+            text=True,
+            timeout=20,
+            check=True,
+        ).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if not top:
+        return None
+    try:
+        return Path(path).resolve().relative_to(Path(top).resolve()).as_posix()
+    except ValueError:
+        return None
+
+
 def versions(packages: tuple[str, ...] = PACKAGES) -> dict[str, str]:
     """Python's and the installed packages' versions (missing ones left out)."""
     out = {"python": platform.python_version()}

@@ -95,3 +95,16 @@ def test_git_revision_is_dirty_for_changes_except_the_ignored_paths(tmp_path):
     assert provenance.git_revision(where) == f"{head}-dirty"
     assert provenance.git_revision(where, untracked=False) == head
     assert provenance.git_revision(tmp_path.parent / "no-such-dir") == "unknown"
+    # a sweep's dump folder inside the checkout fills with new files: ignored by its path
+    dump = tmp_path / "sub" / "store"
+    (dump / "jobs").mkdir(parents=True)
+    inside = provenance.path_in_checkout(dump, checkout=where)
+    assert inside == "sub/store"
+    (tmp_path / "new.txt").unlink()
+    (dump / "jobs" / "a.json.gz").write_bytes(b"x")
+    assert provenance.git_revision(where) == f"{head}-dirty"
+    assert provenance.git_revision(where, ignore=[inside]) == head
+    (tmp_path / "sub" / "code.py").write_text("c\n")  # a change outside it still counts
+    assert provenance.git_revision(where, ignore=[inside]) == f"{head}-dirty"
+    assert provenance.path_in_checkout(tmp_path.parent, checkout=where) is None
+    assert provenance.path_in_checkout(dump, checkout=tmp_path.parent / "no-such-dir") is None

@@ -274,6 +274,32 @@ def test_a_sweep_resumes_from_a_partial_dump_with_the_same_rows(tmp_path, refere
     assert rows(ResultsStore(tmp_path / "again.sqlite")) == rows(reference_store)
 
 
+def test_a_dump_inside_the_checkout_is_not_counted_as_a_change(tmp_path, monkeypatch):
+    """The sweep's dump folder fills with job files while it runs: when it lies inside the
+    checkout, every job's revision is taken ignoring it (else every job after the first would
+    be recorded at ``-dirty``); without a dump nothing is ignored."""
+    from leaderboards import sweep
+
+    calls: list[tuple[str, ...]] = []
+
+    def revision(path=None, ignore=(), untracked=True):
+        calls.append(tuple(ignore))
+        return "rev"
+
+    monkeypatch.setattr(sweep, "git_revision", revision)
+    monkeypatch.setattr(sweep, "path_in_checkout", lambda p: f"in-checkout/{Path(p).name}")
+    kw = dict(workers=1, seeds=SEEDS[:1], log=lambda s: None)
+    store = run_sweep(
+        [ID], ["certified-optimum"], db=tmp_path / "a.sqlite", work_dir=tmp_path / "r1",
+        dump=tmp_path / "dump", **kw,
+    )  # fmt: skip
+    assert calls and set(calls) == {("in-checkout/dump",)}
+    assert [j["git_revision"] for j in store.jobs()] == ["rev"]
+    calls.clear()
+    run_sweep([ID], ["certified-optimum"], db=tmp_path / "b.sqlite", work_dir=tmp_path / "r2", **kw)
+    assert calls and set(calls) == {()}
+
+
 def test_dump_and_load_refuse_another_sweep_and_damaged_files(tmp_path, reference_store):
     reference_store.dump(tmp_path / "dump")
     other = ResultsStore(tmp_path / "other.sqlite")
