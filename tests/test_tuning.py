@@ -140,7 +140,7 @@ def test_the_best_entry_is_written_read_back_and_trained_by_rl_zoo3(
             assert used[key] == overrides[key]
 
 
-def test_written_only_when_the_best_beats_the_current_entry(study_dir, hp_dir):
+def test_written_only_when_the_best_beats_the_current_entry(first, study_dir, hp_dir):
     """tune(write=True) on a copy of the files: the entry changes exactly when the best trial
     beats trial 0, and the summary says which."""
     path = hp_dir / "ppo.yml"
