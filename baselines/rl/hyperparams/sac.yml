@@ -1,5 +1,8 @@
 # SAC hyperparameters of ocp-envs (stable-baselines3), rl-zoo3 layout: top-level key = env id.
-# version: 4 (2026-12-22)
+# version: 7 (2026-12-22)
+# version 7: ocp_envs/TruckRideComfort-v0 tuned with Optuna (studies/sac__TruckRideComfort-v0.yml)
+# version 6: ocp_envs/HydraulicRigSeismic-v0 tuned with Optuna (studies/sac__HydraulicRigSeismic-v0.yml)
+# version 5: ocp_envs/HydraulicRigSine-v0 tuned with Optuna (studies/sac__HydraulicRigSine-v0.yml)
 # version 4: ocp_envs/TruckRideComfort10ms-v0 tuned with Optuna (studies/sac__TruckRideComfort10ms-v0.yml)
 # version 3: ocp_envs/HydraulicRigSine10ms-v0 tuned with Optuna (studies/sac__HydraulicRigSine10ms-v0.yml)
 # version 2: ocp_envs/BatchReactor-v0 tuned with Optuna (studies/sac__BatchReactor-v0.yml)
@@ -52,6 +55,60 @@ ocp_envs/TruckRideComfort10ms-v0:
   # Tuned with Optuna (TPE; baselines/rl/tuning.py) at 10000 env steps per run on sbx, 2 training
   # seed(s), 6 trials: trial 2, value -0.0686154 against -0.090827 for the entry before (trial 0).
   # Study: baselines/rl/hyperparams/studies/sac__TruckRideComfort10ms-v0.yml
+  n_timesteps: !!float 1e5
+  policy: 'MlpPolicy'
+  normalize: false
+  learning_rate: !!float 2e-5
+  buffer_size: 300000
+  learning_starts: 250
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.9999
+  train_freq: 4
+  gradient_steps: 4
+  ent_coef: 'auto_0.1'
+  policy_kwargs: "dict(net_arch=[64, 64])"
+
+ocp_envs/HydraulicRigSine-v0:
+  # Tuned with Optuna (TPE; baselines/rl/tuning.py) at 10000 env steps per run on sbx, 2 training
+  # seed(s), 6 trials: trial 3, value -1176.72 against -72243.1 for the entry before (trial 0).
+  # Study: baselines/rl/hyperparams/studies/sac__HydraulicRigSine-v0.yml
+  n_timesteps: !!float 1e5
+  policy: 'MlpPolicy'
+  normalize: false
+  learning_rate: !!float 1.2e-5
+  buffer_size: 300000
+  learning_starts: 100
+  batch_size: 64
+  tau: 0.02
+  gamma: 0.99
+  train_freq: 2
+  gradient_steps: 2
+  ent_coef: 'auto_0.001'
+  policy_kwargs: "dict(net_arch=[256, 256])"
+
+ocp_envs/HydraulicRigSeismic-v0:
+  # Tuned with Optuna (TPE; baselines/rl/tuning.py) at 10000 env steps per run on sbx, 2 training
+  # seed(s), 6 trials: trial 3, value -5270.39 against -384219 for the entry before (trial 0).
+  # Study: baselines/rl/hyperparams/studies/sac__HydraulicRigSeismic-v0.yml
+  n_timesteps: !!float 1e5
+  policy: 'MlpPolicy'
+  normalize: false
+  learning_rate: !!float 1.2e-5
+  buffer_size: 300000
+  learning_starts: 100
+  batch_size: 64
+  tau: 0.02
+  gamma: 0.99
+  train_freq: 2
+  gradient_steps: 2
+  ent_coef: 'auto_0.001'
+  policy_kwargs: "dict(net_arch=[256, 256])"
+
+ocp_envs/TruckRideComfort-v0:
+  # Tuned with Optuna (TPE; baselines/rl/tuning.py) at 10000 env steps per run on sbx, 2 training
+  # seed(s), 6 trials: trial 2, value -0.116275 against -0.831724 for the entry before (trial 0).
+  # Study: baselines/rl/hyperparams/studies/sac__TruckRideComfort-v0.yml
   n_timesteps: !!float 1e5
   policy: 'MlpPolicy'
   normalize: false
