@@ -662,7 +662,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--episodes",
         type=int,
-        help="evaluation episodes per job (default: 3 at the quick budget, 10 at the full one)",
+        help="evaluation episodes per job (default: 2 at the quick budget, 10 at the full one)",
     )
     p.add_argument(
         "--env",

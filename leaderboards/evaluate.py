@@ -29,12 +29,14 @@ def eval_seeds(n: int) -> tuple[int, ...]:
     return EVAL_SEEDS[:n] if n <= len(EVAL_SEEDS) else tuple(range(1000, 1000 + n))
 
 
-SWEEP_EPISODES: dict[str, int] = {"quick": 3, "full": 10}
+SWEEP_EPISODES: dict[str, int] = {"quick": 2, "full": 10}
 """Evaluation episodes per job of a leaderboard sweep of each budget (``ocp-envs leaderboard``
 without ``--episodes``): the first of :data:`EVAL_SEEDS`. The quick sweep, a demonstration of
-the whole pipeline on every env in minutes, evaluates three: every evaluation seed of a
-per-episode suite (a road, a record, a perturbed plant) costs a reference solve on each split,
-and those solves are a large part of the quick sweep's time."""
+the whole pipeline on every env in minutes, evaluates two (the fewest that give an interval):
+every evaluation seed of a per-episode suite (a road, a record, a perturbed plant) costs a
+reference solve on each split, and those solves are the largest part of the quick sweep's
+time (the truck's two envs alone: 430 of 1780 core-seconds at three episodes, 32a0a76). Three
+took 15 min 33 s on 2 cores at 32a0a76, over the main job's 15 minutes."""
 
 
 class Policy(Protocol):
