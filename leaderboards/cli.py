@@ -266,7 +266,7 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
     from leaderboards.report import print_table, render
     from leaderboards.store import check_export_path
     from leaderboards.suites import default_env_ids
-    from leaderboards.sweep import run_sweep
+    from leaderboards.sweep import dump_in_checkout, run_sweep
 
     # every argument is checked here or in run_sweep before any work starts
     episodes = SWEEP_EPISODES[args.budget] if args.episodes is None else args.episodes
@@ -307,6 +307,7 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
         args.report_dir or f"leaderboard-{args.budget}",
         command,
         budget_note(args.budget, args.env or default_env_ids(), backends),
+        revision_ignore=dump_in_checkout(args.dump),
     )
     print_table(scores, "nominal")
     print_table(scores, "robust")

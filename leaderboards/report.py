@@ -543,9 +543,12 @@ def render(
     command: str,
     budget_note: str,
     figures: bool = True,
+    revision_ignore: Sequence[str] = (),
 ) -> tuple[Path, Path, list[Score]]:
-    """Write ``README.md`` and ``index.html`` (and figures) into ``out_dir``."""
-    rendered_at = git_revision()  # before this render writes anything into the checkout
+    """Write ``README.md`` and ``index.html`` (and figures) into ``out_dir``. The revision it
+    is rendered at is taken before it writes anything, ``revision_ignore`` (checkout paths: a
+    sweep's own dump folder) not counted as changes."""
+    rendered_at = git_revision(ignore=revision_ignore)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     jobs = store.jobs()

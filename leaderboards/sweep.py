@@ -299,6 +299,14 @@ def random_floor(env_id: str, env_kwargs: dict[str, Any], seeds: Sequence[int]) 
         env.close()
 
 
+def dump_in_checkout(dump: str | Path | None) -> tuple[str, ...]:
+    """The ``ignore`` of :func:`~ocp_envs.provenance.git_revision` for a sweep's dump folder:
+    its path in the checkout when it lies inside (it fills with job files as the sweep runs),
+    else nothing."""
+    inside = path_in_checkout(dump) if dump is not None else None
+    return (inside,) if inside else ()
+
+
 def run_sweep(
     env_ids: Sequence[str],
     entries: Sequence[str] | None = None,
@@ -340,8 +348,7 @@ def run_sweep(
                 raise ValueError(f"unknown entry or algorithm {name!r}; known: {', '.join(known)}")
     backends = check_rl_backends(rl_backends)
     store = ResultsStore(db)
-    inside = path_in_checkout(dump) if dump is not None else None
-    ignore = (inside,) if inside else ()  # a dump inside the checkout keeps its revision clean
+    ignore = dump_in_checkout(dump)  # a dump inside the checkout keeps its revision clean
     if dump is not None and (Path(dump) / "meta.json").is_file():
         log(f"{store.load(dump)} finished job(s) loaded from {dump}")
         revisions = sorted({j["git_revision"] for j in store.jobs()})

@@ -295,6 +295,15 @@ def test_a_dump_inside_the_checkout_is_not_counted_as_a_change(tmp_path, monkeyp
     )  # fmt: skip
     assert calls and set(calls) == {("in-checkout/dump",)}
     assert [j["git_revision"] for j in store.jobs()] == ["rev"]
+    # the report rendered after such a sweep takes its revision the same way
+    from leaderboards import report
+
+    calls.clear()
+    monkeypatch.setattr(report, "git_revision", revision)
+    ignore = sweep.dump_in_checkout(tmp_path / "dump")
+    report.render(store, tmp_path / "out", "cmd", "budget", figures=False, revision_ignore=ignore)
+    assert calls == [("in-checkout/dump",)]
+    assert "report rendered at rev" in (tmp_path / "out" / "README.md").read_text()
     calls.clear()
     run_sweep([ID], ["certified-optimum"], db=tmp_path / "b.sqlite", work_dir=tmp_path / "r2", **kw)
     assert calls and set(calls) == {()}
