@@ -35,8 +35,7 @@ without ``--episodes``): the first of :data:`EVAL_SEEDS`. The quick sweep, a dem
 the whole pipeline on every env in minutes, evaluates two (the fewest that give an interval):
 every evaluation seed of a per-episode suite (a road, a record, a perturbed plant) costs a
 reference solve on each split, and those solves are the largest part of the quick sweep's
-time (the truck's two envs alone: 430 of 1780 core-seconds at three episodes, 32a0a76). Three
-took 15 min 33 s on 2 cores at 32a0a76, over the main job's 15 minutes."""
+time, which must stay within the main job's 15 minutes (README: the measured wall time)."""
 
 
 class Policy(Protocol):

@@ -19,6 +19,16 @@ from typing import Any
 PACKAGES = ("ocp-envs", "numpy", "scipy", "casadi", "gymnasium", "stable-baselines3", "torch")
 
 
+def _git(where: Path | None, *args: str) -> str:
+    """``git -C where ARGS``'s output (``where``: this package by default); raises
+    ``OSError`` or ``subprocess.SubprocessError`` without git or outside a checkout."""
+    here = str(where or Path(__file__).resolve().parent)
+    out = subprocess.run(
+        ["git", "-C", here, *args], capture_output=True, text=True, timeout=20, check=True
+    )
+    return out.stdout.strip()
+
+
 def git_revision(
     path: Path | None = None, ignore: Sequence[str] = (), untracked: bool = True
 ) -> str:
@@ -27,19 +37,11 @@ def git_revision(
     ``ignore`` (relative to the checkout's root: a report that its own writer rewrites), new
     files that git does not ignore included unless ``untracked`` is false; ``"unknown"``
     outside a git checkout or without git."""
-    where = str(path or Path(__file__).resolve().parent)
-
-    def git(*args: str) -> str:
-        out = subprocess.run(
-            ["git", "-C", where, *args], capture_output=True, text=True, timeout=20, check=True
-        )
-        return out.stdout.strip()
-
     try:
-        rev = git("rev-parse", "HEAD")
+        rev = _git(path, "rev-parse", "HEAD")
         new = "--untracked-files=normal" if untracked else "--untracked-files=no"
         excluded = (f":(top,exclude){p}" for p in ignore)
-        status = git("status", "--porcelain", new, "--", ":/", *excluded)
+        status = _git(path, "status", "--porcelain", new, "--", ":/", *excluded)
     except (OSError, subprocess.SubprocessError):
         return "unknown"
     if not rev:
@@ -51,15 +53,8 @@ def path_in_checkout(path: str | Path, checkout: Path | None = None) -> str | No
     """``path`` relative to the root of the git checkout holding ``checkout`` (this package
     by default), or ``None`` when it lies outside it (or there is no checkout): the form that
     :func:`git_revision`'s ``ignore`` takes."""
-    where = str(checkout or Path(__file__).resolve().parent)
     try:
-        top = subprocess.run(
-            ["git", "-C", where, "rev-parse", "--show-toplevel"],
-            capture_output=True,
-            text=True,
-            timeout=20,
-            check=True,
-        ).stdout.strip()
+        top = _git(checkout, "rev-parse", "--show-toplevel")
     except (OSError, subprocess.SubprocessError):
         return None
     if not top:
