@@ -379,12 +379,25 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
     from leaderboards.report import print_table, render
     from leaderboards.store import ResultsStore
+    from leaderboards.suites import default_env_ids
 
     if "://" not in args.db and not Path(args.db).is_file():
         raise ValueError(f"--db {args.db!r}: no such results file")
     store = ResultsStore(args.db)
     command = "ocp-envs " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-    readme, index, scores = render(store, args.report_dir, command, args.budget_note)
+    note = args.budget_note
+    if note is None:  # the stored sweep's budget, as `leaderboard` writes it
+        sweep = store.sweep_args() or {}
+        if sweep.get("budget") in ("quick", "full"):
+            note = budget_note(
+                sweep["budget"], sweep.get("envs") or default_env_ids(), sweep.get("rl_backends")
+            ) + (
+                "; read from the hyperparameter files at the revision the report is "
+                "rendered at (the training column has each run's own steps)"
+            )
+        else:
+            note = "as stored (the store records no sweep budget)"
+    readme, index, scores = render(store, args.report_dir, command, note)
     print_table(scores, "nominal")
     print_table(scores, "robust")
     print(f"\nreport: {readme} and {index}")
@@ -644,7 +657,11 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("report", help="render the report of a results store")
     p.add_argument("--db", required=True, help="results file or SQLAlchemy URL")
     p.add_argument("--report-dir", default="leaderboard-report", help="where README.md goes")
-    p.add_argument("--budget-note", default="as stored", help="the budget line of the header")
+    p.add_argument(
+        "--budget-note",
+        default=None,
+        help="the budget line of the header (default: the stored sweep's budget)",
+    )
     p.set_defaults(func=_cmd_report)
     p = sub.add_parser(
         "store", help="dump a results store into a folder of per-job files, or load one"

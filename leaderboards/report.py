@@ -409,14 +409,18 @@ def learning_figure(
     return ReportFigure(fig, f"{env_id.replace('/', '__')}-learning", caption)
 
 
-def score_compute_figure(all_scores: Sequence[Score], env_id: str) -> ReportFigure:
+def score_compute_figure(all_scores: Sequence[Score], env_id: str) -> ReportFigure | None:
     """Normalised score against the median compute time per control step, one point per
-    entry of the nominal split."""
+    entry of the nominal split; ``None`` when no entry has a finite score (a store without
+    the random policy's row yet: the score is undefined, the table says so)."""
     from matplotlib.figure import Figure as MplFigure
 
+    points = [s for s in _nominal(all_scores, env_id) if math.isfinite(s.score)]
+    if not points:
+        return None
     fig = MplFigure(figsize=(6, 3.4))
     ax = fig.subplots()
-    for s in _nominal(all_scores, env_id):
+    for s in points:
         ax.scatter(max(s.step_ms_median, 1e-4), s.score)
         ax.annotate(s.entry, (max(s.step_ms_median, 1e-4), s.score), fontsize=7)
     ax.set(

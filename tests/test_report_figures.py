@@ -4,7 +4,9 @@ and TD3, three training seeds each, trained for a few hundred env steps)."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import math
 import re
 from collections import defaultdict
 
@@ -20,6 +22,7 @@ from leaderboards.report import (
     markdown_html,
     markdown_inline_html,
     render,
+    score_compute_figure,
     trajectory_figure,
 )
 from leaderboards.store import ResultsStore
@@ -154,6 +157,23 @@ def test_learning_curves_show_seed_means_and_lines_at_j_star_and_the_best_contro
             want = np.mean([c[step] for c in curves.values()])
             assert y[np.flatnonzero(x == step)[0]] == pytest.approx(want, rel=1e-12)
     assert ax.get_xlabel() == "env steps of training"
+
+
+def test_score_compute_figure_draws_finite_scores_and_is_left_out_without_any(store):
+    """A store without the random policy's rows yet (a long sweep rendered halfway) has no
+    defined score: the figure is left out instead of failing on an empty log axis."""
+    all_scores = scores(store.episodes(), store.jobs())
+    nominal = [s for s in all_scores if s.env_id == ID and s.split == "nominal"]
+    fig = score_compute_figure(all_scores, ID)
+    assert fig is not None
+    drawn = sum(len(c.get_offsets()) for c in fig.figure.axes[0].collections)
+    assert drawn == len(nominal) == len(ENTRIES)
+
+    undefined = [dataclasses.replace(s, score=math.nan) for s in all_scores]
+    assert score_compute_figure(undefined, ID) is None
+    one = [dataclasses.replace(s, score=math.nan) if s.entry != "nmpc" else s for s in all_scores]
+    only = score_compute_figure(one, ID).figure.axes[0]
+    assert [t.get_text() for t in only.texts] == ["nmpc"]
 
 
 def test_index_html_renders_the_markdown(store, tmp_path):

@@ -426,3 +426,28 @@ def test_bad_export_path_fails_before_any_work(tmp_path):
     assert main([*cli(db, tmp_path, FLOORS, 2, "--export", "/no/such/dir/x.csv")[3:]]) == 2
     assert main([*cli(db, tmp_path, FLOORS, 2, "--address", "ray://x:10001")[3:]]) == 2
     assert not db.exists()
+
+
+def test_report_of_a_stored_sweep_states_its_budget(copy, tmp_path, monkeypatch):
+    """``ocp-envs report`` (no run) heads the report with the stored sweep's budget, the line
+    ``leaderboard`` writes for the same arguments; ``--budget-note`` overrides it."""
+    from leaderboards.cli import budget_note, main
+
+    monkeypatch.setattr(sys, "argv", ["ocp-envs", "report"])
+    out = tmp_path / "rep"
+    assert main(["report", "--db", str(copy), "--report-dir", str(out)]) == 0
+    line = next(x for x in (out / "README.md").read_text().splitlines() if x.startswith("- budget"))
+    assert line.startswith(f"- budget: {budget_note('quick', [ID])}; read from the hyperparameter")
+
+    assert main(["report", "--db", str(copy), "--report-dir", str(out), "--budget-note", "B"]) == 0
+    assert "\n- budget: B\n" in (out / "README.md").read_text()
+
+    bare = tmp_path / "bare.sqlite"
+    shutil.copy(copy, bare)
+    with sqlite3.connect(bare) as con:  # a file from before the sweep's arguments were kept
+        con.execute("DELETE FROM meta WHERE key = 'sweep'")
+    assert main(["report", "--db", str(bare), "--report-dir", str(out)]) == 0
+    assert (
+        "\n- budget: as stored (the store records no sweep budget)\n"
+        in (out / "README.md").read_text()
+    )
