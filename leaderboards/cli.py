@@ -259,36 +259,45 @@ def budget_note(
     return f"{budget} ({'; '.join(parts)} per training seed{cap}; {seeds}{lib}; {where})"
 
 
-def _cmd_leaderboard(args: argparse.Namespace) -> int:
-    import shlex
-
+def sweep_of(
+    args: argparse.Namespace,
+) -> tuple[list[str], list[str] | None, tuple[int, ...], dict[str, str]]:
+    """The arguments of ``ocp-envs leaderboard`` that define its rows: env ids, entries
+    (``None``: each suite's own), evaluation seeds and RL backends, checked."""
     from leaderboards.evaluate import SWEEP_EPISODES, eval_seeds
-    from leaderboards.report import print_table, render
-    from leaderboards.store import check_export_path
     from leaderboards.suites import default_env_ids
-    from leaderboards.sweep import dump_in_checkout, run_sweep
 
-    # every argument is checked here or in run_sweep before any work starts
     episodes = SWEEP_EPISODES[args.budget] if args.episodes is None else args.episodes
     if episodes < 1:
         raise ValueError(f"--episodes {episodes} must be >= 1")
-    if args.workers < 1:
-        raise ValueError(f"--workers {args.workers} must be >= 1")
-    if args.address and args.backend != "ray":
-        raise ValueError("--address is a Ray cluster's: it needs --backend ray")
-    if args.export:
-        check_export_path(args.export)
-    seeds = eval_seeds(episodes)
     backends = {}
     for item in args.rl_backend or []:
         algo, sep, backend = item.partition("=")
         if not sep or not algo or not backend:
             raise ValueError(f"--rl-backend {item!r}: expected ALGO=BACKEND, e.g. sac=sbx")
         backends[algo.strip().lower()] = backend.strip().lower()
-    db = args.db or f"results-{args.budget}.sqlite"
     entries = [e for part in (args.entries or []) for e in part.split(",") if e] or None
+    return list(args.env or default_env_ids()), entries, eval_seeds(episodes), backends
+
+
+def _cmd_leaderboard(args: argparse.Namespace) -> int:
+    import shlex
+
+    from leaderboards.report import print_table, render
+    from leaderboards.store import check_export_path
+    from leaderboards.sweep import dump_in_checkout, run_sweep
+
+    # every argument is checked here or in run_sweep before any work starts
+    env_ids, entries, seeds, backends = sweep_of(args)
+    if args.workers < 1:
+        raise ValueError(f"--workers {args.workers} must be >= 1")
+    if args.address and args.backend != "ray":
+        raise ValueError("--address is a Ray cluster's: it needs --backend ray")
+    if args.export:
+        check_export_path(args.export)
+    db = args.db or f"results-{args.budget}.sqlite"
     store = run_sweep(
-        args.env or default_env_ids(),
+        env_ids,
         entries,
         budget=args.budget,
         db=db,
@@ -306,7 +315,7 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
         store,
         args.report_dir or f"leaderboard-{args.budget}",
         command,
-        budget_note(args.budget, args.env or default_env_ids(), backends),
+        budget_note(args.budget, env_ids, backends),
         revision_ignore=dump_in_checkout(args.dump),
     )
     print_table(scores, "nominal")

@@ -30,6 +30,7 @@ from leaderboards.metrics import (
     scores,
 )
 from leaderboards.store import ResultsStore
+from leaderboards.sweep import sweep_command
 from ocp_envs.provenance import git_revision
 
 COLUMNS = (
@@ -562,6 +563,15 @@ def render(
     machines = sorted({j["machine"] for j in jobs})
     dates = sorted(j["finished_at"] for j in jobs)
     versions = json.loads(jobs[-1]["versions"]) if jobs else {}
+    stored = store.sweep_args()
+    runs_line = (
+        [
+            f"- runs: `{sweep_command(stored)}` (the sweep's arguments as stored with its rows; "
+            "`--db`, `--dump` and `--workers` change no row)"
+        ]
+        if stored
+        else []
+    )
     figs = _figures(store, all_scores, out_dir) if figures and all_scores else {}
 
     header = [
@@ -571,6 +581,7 @@ def render(
         "results store by `leaderboards/metrics.py`.",
         "",
         f"- command: `{command}`",
+        *runs_line,
         f"- budget: {budget_note}",
         f"- results: {len(store.episodes())} episode rows from {len(jobs)} jobs, "
         f"finished {dates[0] if dates else '–'} … {dates[-1] if dates else '–'}",

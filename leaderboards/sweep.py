@@ -454,6 +454,34 @@ def sweep_args(
     return out
 
 
+def sweep_command(args: Mapping[str, Any]) -> str:
+    """An ``ocp-envs leaderboard`` command that makes the rows of a sweep with the stored
+    arguments ``args`` (:func:`sweep_args`): the options that differ from the defaults, in
+    order. Where rows go (``--db``, ``--dump``) and how many run at once (``--workers``) do
+    not change a row and are left out."""
+    import shlex
+
+    from leaderboards.evaluate import SWEEP_EPISODES, eval_seeds
+    from leaderboards.suites import default_env_ids
+
+    budget = str(args.get("budget", "quick"))
+    parts = ["ocp-envs", "leaderboard", "--budget", budget]
+    envs = sorted(args.get("envs") or [])
+    if envs and envs != sorted(default_env_ids()):
+        for env_id in envs:
+            parts += ["--env", env_id]
+    if args.get("entries"):
+        parts += ["--entries", ",".join(args["entries"])]
+    seeds = sorted(int(s) for s in args.get("seeds") or [])
+    if seeds and seeds != sorted(eval_seeds(SWEEP_EPISODES.get(budget, len(seeds)))):
+        parts += ["--episodes", str(len(seeds))]
+        if seeds != sorted(eval_seeds(len(seeds))):  # seeds no option of the command gives
+            parts += [f"(evaluation seeds {', '.join(map(str, seeds))})"]
+    for algo, backend in sorted((args.get("rl_backends") or {}).items()):
+        parts += ["--rl-backend", f"{algo}={backend}"]
+    return " ".join(p if p.startswith("(") else shlex.quote(p) for p in parts)
+
+
 def check_rl_backends(rl_backends: Mapping[str, str] | None) -> dict[str, str]:
     """``rl_backends`` checked: algorithms of :data:`~baselines.rl.algorithms.ALGOS`, backends
     of :data:`~baselines.rl.algorithms.BACKENDS`, the chosen backend installed."""

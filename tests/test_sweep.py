@@ -376,3 +376,64 @@ def test_html_report_opens_in_headless_chromium(tmp_path, reference_store):
     log = proc.stderr
     assert "CONSOLE" not in log and "Uncaught" not in log, log[-2000:]
     assert "ERR_FILE_NOT_FOUND" not in log, log[-2000:]
+
+
+def _stored(argv: list[str]) -> dict:
+    """The arguments a ``leaderboard`` command line stores with its rows."""
+    from leaderboards.cli import build_parser, sweep_of
+    from leaderboards.sweep import sweep_args
+
+    a = build_parser().parse_args(["leaderboard", *argv])
+    env_ids, entries, seeds, backends = sweep_of(a)
+    return sweep_args(env_ids, entries, a.budget, seeds, backends)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        [],
+        ["--budget", "full"],
+        ["--env", "ocp_envs/BatchReactor-v0", "--entries", "nmpc,random", "--episodes", "3"],
+        ["--env", "ocp_envs/TruckRideComfort-v0", "--env", "ocp_envs/BatchReactor-v0"],
+        ["--budget", "full", "--rl-backend", "sac=sbx", "--rl-backend", "td3=sbx"],
+        ["--episodes", "12", "--rl-backend", "ppo=sb3"],
+    ],
+)
+def test_the_reports_runs_command_makes_the_stored_arguments_again(argv):
+    """The report's "runs" line is a command whose stored arguments are the store's own."""
+    import shlex
+
+    from leaderboards.sweep import sweep_command
+
+    stored = _stored(argv)
+    command = sweep_command(stored)
+    assert command.startswith("ocp-envs leaderboard --budget ")
+    assert _stored(shlex.split(command)[2:]) == stored
+    assert "--db" not in command and "--workers" not in command
+
+
+def test_the_committed_full_store_was_made_by_make_leaderboard_full():
+    """The committed dump's stored arguments are those of the Makefile's recipe, and the report
+    names them as that recipe's sweep."""
+    import json
+    import re
+    import shlex
+
+    from leaderboards.sweep import sweep_command
+
+    root = Path(__file__).resolve().parent.parent
+    meta = json.loads((root / "leaderboards" / "full-store" / "meta.json").read_text())
+    recipe = re.search(
+        r"^leaderboard-full:.*?\n((?:\t.*\n)+)", (root / "Makefile").read_text(), re.M
+    ).group(1)
+    argv = shlex.split(recipe.replace("\\\n", " ").replace("$(VENV)/bin/", ""))
+    assert argv[:2] == ["ocp-envs", "leaderboard"]
+    assert _stored(argv[2:]) == meta["sweep"]
+    assert _stored(shlex.split(sweep_command(meta["sweep"]))[2:]) == meta["sweep"]
+
+
+def test_seeds_no_option_gives_are_named_in_the_runs_command():
+    from leaderboards.sweep import sweep_command
+
+    command = sweep_command({"budget": "quick", "seeds": [7, 8], "envs": [], "entries": None})
+    assert command.endswith("--episodes 2 (evaluation seeds 7, 8)")
