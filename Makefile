@@ -11,7 +11,8 @@ STAMP  := $(VENV)/.installed
 # are built once); auto = one per CPU core
 TEST_WORKERS ?= auto
 
-.PHONY: install test leaderboard leaderboard-full leaderboard-identification \
+.PHONY: install test leaderboard leaderboard-full leaderboard-full-report \
+	leaderboard-identification \
 	lint bench clean
 
 install: $(STAMP)
@@ -47,6 +48,14 @@ leaderboard-full: $(JAX_STAMP)
 	$(VENV)/bin/ocp-envs leaderboard --budget full --resume --db results-full.sqlite \
 		--rl-backend sac=sbx --rl-backend td3=sbx \
 		--dump leaderboards/full-store --report-dir leaderboards
+
+# the full leaderboard's report (leaderboards/README.md, index.html, figures/) rendered from the
+# committed dump alone, running nothing: at the current revision, from the runs' own revision
+FULL_REPORT_DB ?= results-full-report.sqlite
+leaderboard-full-report: $(STAMP)
+	rm -f $(FULL_REPORT_DB)
+	$(VENV)/bin/ocp-envs store load leaderboards/full-store --db $(FULL_REPORT_DB)
+	$(VENV)/bin/ocp-envs report --db $(FULL_REPORT_DB) --report-dir leaderboards
 
 # every estimator on every identification experiment (3 seeds, basins of 20 guesses)
 leaderboard-identification: $(STAMP)
