@@ -183,9 +183,21 @@ def best_learned_section(all_scores: Sequence[Score]) -> list[str]:
     ]
 
 
+def last_quarter_violating(curve: Sequence[Sequence[float]], episodes: int) -> float:
+    """The share of evaluation episodes that violate a constraint among the evaluations of the
+    last quarter of a plateau curve (rows ``(env steps, points, objective, violating
+    episodes)``, ``episodes`` per evaluation; steps from 0.75 of the last on: the window of
+    :func:`baselines.rl.plateau.plateau_verdict`); NaN for an empty curve."""
+    if not curve:
+        return math.nan
+    last = float(curve[-1][0])
+    window = [c for c in curve if float(c[0]) >= 0.75 * last]
+    return sum(int(c[3]) for c in window) / (max(1, int(episodes)) * len(window))
+
+
 def plateau_section(jobs: Sequence[Mapping[str, Any]]) -> list[str]:
     """Every learned training run: its budget (cap), where it stopped, and the verdict."""
-    rows, criterion = [], None
+    rows, criterion, floor = [], None, 0
     for j in sorted(jobs, key=lambda j: (j["env_id"], j["entry"], j["train_seed"])):
         if j["kind"] != "learned":
             continue
@@ -193,12 +205,16 @@ def plateau_section(jobs: Sequence[Mapping[str, Any]]) -> list[str]:
         if not pl:
             env, entry, seed = f"`{j['env_id']}`", f"`{j['entry']}`", str(j["train_seed"])
             steps = f"{j['train_env_steps'] or 0:,}"
-            rows.append([env, entry, seed, steps, "–", "–", "not checked", "–"])
+            rows.append([env, entry, seed, steps, "–", "–", "–", "not checked", "–"])
             continue
         criterion = criterion or pl.get("criterion")
         curve = pl.get("curve") or []
         last = f"{curve[-1][1]:.2f}" if curve else "–"
         move = pl.get("movement_points")
+        share = last_quarter_violating(curve, int(pl.get("episodes") or 1))
+        verdict = pl.get("verdict", "–")
+        if verdict == "plateau" and share == 1.0:
+            verdict, floor = "plateau at the floor", floor + 1
         rows.append(
             [
                 f"`{j['env_id']}`",
@@ -207,13 +223,23 @@ def plateau_section(jobs: Sequence[Mapping[str, Any]]) -> list[str]:
                 f"{j['train_env_steps'] or 0:,}",
                 f"{pl.get('cap', 0):,}",
                 last,
-                pl.get("verdict", "–"),
+                "–" if math.isnan(share) else f"{share:.0%}",
+                verdict,
                 f"{move:.2f}" if move is not None else "–",
             ]
         )
     if not rows:
         return []
-    at = sum(r[6] == "plateau" for r in rows)
+    at = sum(r[7].startswith("plateau") for r in rows)
+    at_floor = (
+        f" {floor} of them *plateau at the floor*: every evaluation episode of their last "
+        "quarter violates a constraint, and a violating episode earns no points, so the curve "
+        "is flat at 0 or below whether or not the policy is still getting closer to "
+        "feasibility; their gap to the optimum is not the algorithm's plateau but its failure "
+        "to find a feasible policy within the budget."
+        if floor
+        else ""
+    )
     return [
         "",
         "## Training to the plateau",
@@ -222,7 +248,9 @@ def plateau_section(jobs: Sequence[Mapping[str, Any]]) -> list[str]:
         "steps (at least one episode), deterministic policy, evaluation seeds 5000-5002 (not "
         "the leaderboard's). "
         "A run stops at its first flat evaluation; one that reaches its cap without one is "
-        f"*not at plateau*. {at} of {len(rows)} runs reached the plateau.",
+        f"*not at plateau*. {at} of {len(rows)} runs reached the plateau.{at_floor} "
+        "Violating: the share of evaluation episodes in the last quarter of training (steps "
+        "from 0.75 of the run's last evaluation on) that violate a constraint.",
         "",
         *_table(
             [
@@ -232,6 +260,7 @@ def plateau_section(jobs: Sequence[Mapping[str, Any]]) -> list[str]:
                 "env steps",
                 "cap",
                 "last eval. score",
+                "violating (last quarter)",
                 "verdict",
                 "movement [points]",
             ],

@@ -227,3 +227,42 @@ def test_each_seeds_score_averages_to_the_entrys_score_and_the_report_aggregates
         row = f"| `{ID}` | `{j['entry']}` | {j['train_seed']} | {j['train_env_steps']:,} |"
         assert row in section and verdict in section.split(row, 1)[1].splitlines()[0]
     assert "## Best learned entry per env" in text
+
+
+def test_a_run_flat_because_every_last_quarter_episode_violates_is_a_plateau_at_the_floor():
+    """The plateau table tells a run that is flat at 0 points because all its evaluation
+    episodes of the last quarter violate a constraint from a feasible plateau, with the share
+    of violating episodes computed from the stored curve."""
+    from leaderboards.sections import last_quarter_violating, plateau_section
+
+    # 3 episodes per evaluation; last quarter of the first run: steps >= 0.75 * 40 = 30
+    infeasible = [[10, -50.0, 9.0, 3], [20, -1.0, 5.0, 2], [30, 0.0, 4.0, 3], [40, 0.0, 4.0, 3]]
+    feasible = [[10, 20.0, 9.0, 3], [20, 80.0, 5.0, 1], [30, 90.0, 4.0, 1], [40, 90.0, 4.0, 0]]
+    assert last_quarter_violating(infeasible, 3) == 1.0
+    assert last_quarter_violating(feasible, 3) == pytest.approx(1 / 6)
+    assert math.isnan(last_quarter_violating([], 3))
+
+    def job(entry, curve):
+        plateau = {
+            "verdict": "plateau",
+            "curve": curve,
+            "episodes": 3,
+            "cap": 160,
+            "movement_points": 0.0,
+            "criterion": "flat",
+        }
+        return {
+            "kind": "learned",
+            "env_id": "e-v0",
+            "entry": entry,
+            "train_seed": 0,
+            "train_env_steps": 40,
+            "config": json.dumps({"plateau": plateau}),
+        }
+
+    text = "\n".join(plateau_section([job("a", infeasible), job("b", feasible)]))
+    row_a = next(r for r in text.splitlines() if r.startswith("| `e-v0` | `a` |"))
+    row_b = next(r for r in text.splitlines() if r.startswith("| `e-v0` | `b` |"))
+    assert "| 100% | plateau at the floor |" in row_a
+    assert "| 17% | plateau |" in row_b
+    assert "2 of 2 runs reached the plateau. 1 of them *plateau at the floor*" in text
