@@ -316,8 +316,12 @@ def trajectory_figure(
     chosen = ", ".join(_code(first["states"][i]) for i in states)
     names = ", ".join(_code(e) for e, _, _ in drawn)
     caption = (
-        f"Trajectories of the first nominal evaluation episode: {names}. The certified "
-        "optimum is the thick grey line"
+        f"Trajectories of the first nominal evaluation episode: {names}. "
+        + (
+            "The certified optimum is the thick grey line"
+            if opt is not None
+            else "No trajectory of the certified optimum is in the store"
+        )
         + (
             f", the best-ranked learned entry {_code(learned.entry)} the dashed one (its "
             "training seed with the median mean J)"

@@ -113,6 +113,26 @@ def test_trajectory_figure_draws_the_best_learned_entry_and_the_optimum_per_stat
     assert any(t.startswith(f"{best.entry} (best learned") for t in texts)
 
 
+def test_the_caption_names_the_grey_optimum_only_where_its_trajectory_is_drawn(store):
+    from leaderboards.report import _Rows
+
+    all_scores = scores(store.episodes(), store.jobs())
+    drawn = trajectory_figure(store, all_scores, ID)
+    assert "The certified optimum is the thick grey line" in drawn.caption
+    rows = _Rows.load(store)
+    opt_keys = {k for k, j in rows.jobs.items() if j["entry"] == "certified-optimum"}
+    assert opt_keys and opt_keys <= set(rows.trajectories)
+    without = dataclasses.replace(
+        rows, trajectories={k: v for k, v in rows.trajectories.items() if k not in opt_keys}
+    )
+    fig = trajectory_figure(store, all_scores, ID, without)
+    assert "grey" not in fig.caption and "No trajectory of the certified optimum" in fig.caption
+    gids = {a.get_gid() for ax in fig.figure.axes for a in ax.get_children() if a.get_gid()}
+    learned = [s for s in all_scores if s.kind == "learned" and s.split == "nominal"]
+    best = max(learned, key=lambda s: s.score)
+    assert "x-certified-optimum" not in gids and {"x-nmpc", f"x-{best.entry}"} <= gids
+
+
 def test_many_states_are_cut_to_those_that_differ_most_from_the_optimum():
     rng = np.random.default_rng(0)
     t = np.linspace(0.0, 1.0, 50)[:, None]
