@@ -186,13 +186,15 @@ def best_learned_section(all_scores: Sequence[Score]) -> list[str]:
 def last_quarter_violating(curve: Sequence[Sequence[float]], episodes: int) -> float:
     """The share of evaluation episodes that violate a constraint among the evaluations of the
     last quarter of a plateau curve (rows ``(env steps, points, objective, violating
-    episodes)``, ``episodes`` per evaluation; steps from 0.75 of the last on: the window of
+    episodes)``, ``episodes`` per evaluation; the window of
     :func:`baselines.rl.plateau.plateau_verdict`); NaN for an empty curve."""
+    from baselines.rl.plateau import last_quarter
+
     if not curve:
         return math.nan
-    last = float(curve[-1][0])
-    window = [c for c in curve if float(c[0]) >= 0.75 * last]
-    return sum(int(c[3]) for c in window) / (max(1, int(episodes)) * len(window))
+    window = last_quarter([c[0] for c in curve])
+    bad = np.array([c[3] for c in curve], dtype=float)[window]
+    return float(bad.sum() / (max(1, int(episodes)) * bad.size))
 
 
 def plateau_section(jobs: Sequence[Mapping[str, Any]]) -> list[str]:

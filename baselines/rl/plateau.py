@@ -101,6 +101,13 @@ class Plateau:
         }
 
 
+def last_quarter(steps: Sequence[float]) -> np.ndarray:
+    """The mask of the evaluations in the criterion's window: the last quarter of training,
+    steps in ``[0.75 s, s]`` with ``s`` the last (empty input: an empty mask)."""
+    s = np.asarray(steps, dtype=float)
+    return s >= 0.75 * s[-1] if s.size else np.zeros(0, dtype=bool)
+
+
 def plateau_verdict(
     steps: Sequence[float], points: Sequence[float], cap: float, tolerance: float, min_fraction=0.0
 ) -> tuple[bool, float]:
@@ -116,7 +123,7 @@ def plateau_verdict(
     if s.size == 0:
         return False, math.nan
     last = s[-1]
-    window = s >= 0.75 * last
+    window = last_quarter(s)
     if window.sum() < MIN_WINDOW or np.ptp(s[window]) == 0:
         return False, math.nan
     slope = np.polyfit(s[window], y[window], 1)[0]
