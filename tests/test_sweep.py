@@ -437,3 +437,40 @@ def test_seeds_no_option_gives_are_named_in_the_runs_command():
 
     command = sweep_command({"budget": "quick", "seeds": [7, 8], "envs": [], "entries": None})
     assert command.endswith("--episodes 2 (evaluation seeds 7, 8)")
+
+
+def test_the_committed_full_leaderboard_covers_every_env_from_one_clean_revision(tmp_path):
+    """The committed full store, and so its report, holds every registered env with its
+    certified optimum and random floor, 5 training seeds per learned entry (10 on the batch
+    reactor), all at the full budget and at one git revision without local changes, which the
+    committed report names."""
+    import re
+
+    import gymnasium as gym
+
+    import ocp_envs  # noqa: F401  (registers the envs)
+
+    root = Path(__file__).resolve().parent.parent
+    store = ResultsStore(tmp_path / "full.sqlite")
+    added = store.load(root / "leaderboards" / "full-store")
+    jobs = store.jobs()
+    store.close()
+    assert added == len(jobs) > 0
+    revisions = {j["git_revision"] for j in jobs}
+    assert len(revisions) == 1, revisions
+    (revision,) = revisions
+    assert re.fullmatch(r"[0-9a-f]{40}", revision), revision  # no "-dirty", no "unknown"
+    assert {j["budget"] for j in jobs} == {"full"}
+    registered = {k for k in gym.registry if k.startswith("ocp_envs/")}
+    assert {j["env_id"] for j in jobs} == registered
+    for env_id in sorted(registered):
+        mine = [j for j in jobs if j["env_id"] == env_id]
+        assert {"certified-optimum", "random"} <= {j["entry"] for j in mine}, env_id
+        for algo in ("ppo", "sac", "td3"):
+            seeds = {j["train_seed"] for j in mine if j["entry"] == algo}
+            assert len(seeds) >= (10 if env_id == ID else 5), (env_id, algo, seeds)
+    report = (root / "leaderboards" / "README.md").read_text()
+    assert f"- git revision of the runs: {revision};" in report
+    assert f" from {len(jobs)} jobs," in report
+    for env_id in registered:
+        assert f"\n## {env_id}\n" in report, env_id
