@@ -449,6 +449,7 @@ def test_the_committed_full_leaderboard_covers_every_env_from_one_clean_revision
     import gymnasium as gym
 
     import ocp_envs  # noqa: F401  (registers the envs)
+    from leaderboards.entries import LEARNED
 
     root = Path(__file__).resolve().parent.parent
     store = ResultsStore(tmp_path / "full.sqlite")
@@ -466,7 +467,7 @@ def test_the_committed_full_leaderboard_covers_every_env_from_one_clean_revision
     for env_id in sorted(registered):
         mine = [j for j in jobs if j["env_id"] == env_id]
         assert {"certified-optimum", "random"} <= {j["entry"] for j in mine}, env_id
-        for algo in ("ppo", "sac", "td3"):
+        for algo in (e.name for e in LEARNED):
             seeds = {j["train_seed"] for j in mine if j["entry"] == algo}
             assert len(seeds) >= (10 if env_id == ID else 5), (env_id, algo, seeds)
     report = (root / "leaderboards" / "README.md").read_text()
