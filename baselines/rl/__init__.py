@@ -12,6 +12,10 @@ and each run writes the model, the observation-normalisation statistics and a ``
   ``reset(seed)``, ``predict(obs) -> (action, state)``) that takes raw observations and returns
   actions in the env's own units;
 - :func:`load_hyperparams` reads one entry of the YAML files;
+- :func:`export_safe` writes a model or a run as plain data (JSON description + weights) and
+  :func:`load_safe` loads it back without unpickling anything (:mod:`baselines.rl.safe_model`:
+  an SB3 model zip is code), refusing a model whose spaces differ from the env's
+  (:func:`check_spaces`);
 - :func:`tune` (:mod:`baselines.rl.tuning`, needs optuna) runs a resumable Optuna study of an
   algorithm's hyperparameters on an env and writes the winner into its YAML entry when it beats
   the current one (``ocp-envs tune``).
@@ -25,6 +29,14 @@ from baselines.rl.algorithms import ALGOS, BUDGETS
 
 if TYPE_CHECKING:
     from baselines.rl.policy import RLPolicy
+    from baselines.rl.safe_model import (
+        SafeModelError,
+        SafePolicy,
+        check_spaces,
+        export_safe,
+        load_safe,
+        policy_spaces,
+    )
     from baselines.rl.training import (
         TrainResult,
         hyperparams_file,
@@ -36,6 +48,12 @@ if TYPE_CHECKING:
 
 _LAZY = {
     "RLPolicy": "baselines.rl.policy",
+    "SafeModelError": "baselines.rl.safe_model",
+    "SafePolicy": "baselines.rl.safe_model",
+    "check_spaces": "baselines.rl.safe_model",
+    "export_safe": "baselines.rl.safe_model",
+    "load_safe": "baselines.rl.safe_model",
+    "policy_spaces": "baselines.rl.safe_model",
     "TrainResult": "baselines.rl.training",
     "hyperparams_file": "baselines.rl.training",
     "load_hyperparams": "baselines.rl.training",
@@ -60,10 +78,16 @@ __all__ = [
     "ALGOS",
     "BUDGETS",
     "RLPolicy",
+    "SafeModelError",
+    "SafePolicy",
     "TrainResult",
+    "check_spaces",
+    "export_safe",
     "hyperparams_file",
     "load_hyperparams",
+    "load_safe",
     "make_training_env",
+    "policy_spaces",
     "train",
     "tune",
 ]
