@@ -35,14 +35,17 @@ It is certified three ways, all recorded in the :class:`Reference`:
 (the solver reports infeasibility, or stops far from feasible and a minimum-violation solve,
 :meth:`~baselines.ocp.Transcription.min_violation`, shows that no point meets the constraints),
 ``stopped at the time limit ...`` / ``stopped at the iteration limit ...``, ``solver failed: ...``.
-``time_limit`` and ``max_iter`` bound a solve (a :class:`~baselines.ocp.SolveMonitor` stops the
+``time_limit`` (default :data:`DEFAULT_TIME_LIMIT`, the command line's; ``None`` or ``math.inf``:
+no limit) and ``max_iter`` bound a solve (a :class:`~baselines.ocp.SolveMonitor` stops the
 transcriptions' solvers; the rig's NLP gets an iteration cap that fits the time left);
 :func:`solve_limited` also runs it in a child process that is stopped at the limit whatever it
 is doing (the command line's ``ocp-envs solve``).
 
 Results are cached as JSON under ``$OCP_ENVS_CACHE`` (default ``~/.cache/ocp-envs``), keyed by
 the env id, its arguments, the seed, the package version and the problem's fingerprint; only
-certified results are cached.
+certified results are cached, and a cached one is used only after its controls, replayed in the
+env, reproduce its objectives (an edited file is discarded with a :class:`CacheWarning` and
+recomputed).
 """
 
 from __future__ import annotations
@@ -96,7 +99,11 @@ SOLVE_SHARE = 0.75
 """Share of the time limit the main solve may use; the rest is kept for the checks (replay,
 cross-check or minimum-violation solve)."""
 DEFAULT_TIME_LIMIT = 120.0
-"""``ocp-envs solve``'s default time limit [s]."""
+"""The default time limit [s] of a solve: of :func:`solve_reference`,
+:func:`certified_reference`, :func:`solve_limited` and ``ocp-envs solve --time-limit``
+(``time_limit=None`` or ``math.inf``: no limit)."""
+MAX_TIME_LIMIT = 1e7
+"""The largest finite time limit [s] accepted (about 116 days)."""
 
 OUTCOMES = ("certified", "not certified", "infeasible", "limit", "failed")
 
@@ -354,12 +361,32 @@ class SolveRun:
     min_violation: tuple[float, str, int] | None = None  # (violation, status, iterations)
 
 
+def check_time_limit(time_limit: object) -> float | None:
+    """``time_limit`` [s] as a float in ``(0, MAX_TIME_LIMIT]``, or ``None`` for no limit
+    (``None`` or ``math.inf``); anything else (0, negative, NaN, a string, a bool) raises
+    ``ValueError`` naming the value and the allowed range."""
+    from ocp_envs.core.validation import real_number
+
+    if time_limit is None:
+        return None
+    v = real_number(time_limit)
+    if v == math.inf:
+        return None
+    if v is None or not 0.0 < v <= MAX_TIME_LIMIT:
+        raise ValueError(
+            f"time_limit = {time_limit!r} must be a number of seconds in "
+            f"(0, {MAX_TIME_LIMIT:g}], or None / math.inf for no limit"
+        )
+    return v
+
+
 class SolveClock:
-    """The time limit of a solve: the deadlines of its phases, and progress lines."""
+    """The time limit of a solve: the deadlines of its phases, and progress lines
+    (``time_limit`` ``None`` or ``math.inf``: no limit, every deadline ``None``)."""
 
     def __init__(self, time_limit: float | None, progress: Callable[[str], None] | None):
         self.t0 = time.monotonic()
-        self.limit = time_limit
+        self.limit = check_time_limit(time_limit)
         self._progress = progress
 
     def deadline(self, share: float = 1.0) -> float | None:
@@ -615,7 +642,7 @@ def solve_reference(
     solver: str = "ipopt",
     *,
     seed: int = 0,
-    time_limit: float | None = None,
+    time_limit: float | None = DEFAULT_TIME_LIMIT,
     max_iter: int | None = None,
     progress: Callable[[str], None] | None = None,
     collocation_variables: int = COLLOCATION_VARIABLES,
@@ -624,18 +651,18 @@ def solve_reference(
     """Compute (without the cache) the certified optimum of ``gym.make(env_id, **env_kwargs)``'s
     episode ``reset(seed)``.
 
-    ``time_limit`` [s] bounds the whole call (the main solve gets :data:`SOLVE_SHARE` of it);
+    ``time_limit`` [s] bounds the whole call (the main solve gets :data:`SOLVE_SHARE` of it;
+    default :data:`DEFAULT_TIME_LIMIT`, the command line's; ``None`` or ``math.inf``: no limit);
     ``max_iter`` the iterations of each NLP solve; ``progress`` gets one line per phase and,
     while a solve runs, its iterations (at most one line a second). ``collocation_variables``
     is the largest collocation cross-check built (:data:`COLLOCATION_VARIABLES`). Never raises
     for a failed solve: ``status`` says what happened (see :class:`Reference`).
     """
-    from ocp_envs.core.validation import check_int, check_number
+    from ocp_envs.core.validation import check_int
 
     get_info(env_id)  # clear error for an unknown id
     seed = check_int("seed", seed, 0, 2**63 - 1)
-    if time_limit is not None:
-        time_limit = check_number("time_limit", time_limit, 0.0, 1e7, low_open=True)
+    time_limit = check_time_limit(time_limit)
     if max_iter is not None:
         max_iter = check_int("max_iter", max_iter, 1, 10**7)
     clock = SolveClock(time_limit, progress)
@@ -680,38 +707,119 @@ def solve_reference(
         env.close()
 
 
+class CacheWarning(UserWarning):
+    """A cached reference that its own controls do not reproduce (or that does not parse) was
+    discarded and is recomputed (:func:`certified_reference`)."""
+
+
+def _cached_problem(
+    data: object, env: gym.Env, env_id: str, seed: int
+) -> tuple[Reference | None, str]:
+    """``(reference, "")`` if the cache file's content ``data`` is a certified reference of
+    ``env_id``'s episode ``reset(seed)`` that its own controls reproduce, else ``(None, what is
+    wrong)``.
+
+    The controls are replayed in ``env`` (:func:`baselines.replay.rollout`, the certification's
+    own replay): the replayed objective must equal the stored ``replayed`` (the leaderboard's
+    J*) and the stored solver ``objective`` to :data:`REPLAY_RTOL`, as the certification
+    requires of a fresh solve, and the replay's largest constraint violation must not exceed the
+    stored one or :data:`FEASIBILITY_TOL`, whichever is larger. The cost is one simulation of
+    the episode."""
+    from ocp_envs.core.validation import real_number
+
+    if not isinstance(data, dict):
+        return None, f"the file holds a JSON {type(data).__name__}, not a reference"
+    try:
+        ref = Reference(**data)
+    except TypeError as exc:
+        return None, f"the file does not parse as a reference: {exc}"
+    if not (ref.success is True and ref.status == "certified"):
+        return None, f"it is not a certified result (status {ref.status!r})"
+    if ref.env_id != env_id or ref.seed != seed:
+        return None, (
+            f"it is the reference of {ref.env_id!r} seed {ref.seed!r}, "
+            f"not of {env_id!r} seed {seed}"
+        )
+    for name in ("objective", "replayed"):
+        v = real_number(getattr(ref, name))
+        if v is None or not math.isfinite(v):
+            return None, f"its {name} = {getattr(ref, name)!r} is not a finite number"
+    nu = int(np.prod(env.action_space.shape))
+    try:
+        u = np.asarray(ref.controls, dtype=float)
+    except (TypeError, ValueError):
+        return None, "its controls are not a (steps, nu) array of numbers"
+    if u.ndim != 2 or len(u) == 0 or u.shape[1] != nu or not np.all(np.isfinite(u)):
+        return None, (
+            f"its controls must be a finite, non-empty (steps, {nu}) array, got shape {u.shape}"
+        )
+    run = rollout(env, u, seed)
+    if not math.isfinite(run.objective) or not _replay_tol_ok(ref.replayed, run.objective):
+        return None, (
+            f"its controls replay to J = {run.objective:.10g}, not the stored replayed J* = "
+            f"{ref.replayed:.10g} (tolerance {REPLAY_RTOL:g} relative)"
+        )
+    if not _replay_tol_ok(ref.objective, run.objective):
+        return None, (
+            f"its controls replay to J = {run.objective:.10g}, not the stored solver objective "
+            f"{ref.objective:.10g} (tolerance {REPLAY_RTOL:g} relative)"
+        )
+    stored = real_number(ref.violation)
+    allowed = max(FEASIBILITY_TOL, stored if stored is not None and math.isfinite(stored) else 0.0)
+    if not run.violation <= allowed:
+        return None, (
+            f"its controls replay with a constraint violation of {run.violation:.3g} > "
+            f"{allowed:.3g} (the stored {ref.violation!r}, at least {FEASIBILITY_TOL:g})"
+        )
+    return ref, ""
+
+
 def certified_reference(
     env_id: str,
     use_cache: bool = True,
     solver: str = "ipopt",
     *,
     seed: int = 0,
-    time_limit: float | None = None,
+    time_limit: float | None = DEFAULT_TIME_LIMIT,
     max_iter: int | None = None,
     progress: Callable[[str], None] | None = None,
     **env_kwargs: Any,
 ) -> Reference:
     """The certified optimum of an env configuration, from the cache when it is there
-    (arguments as :func:`solve_reference`'s).
+    (arguments as :func:`solve_reference`'s; ``time_limit`` bounds a solve, not a cache read).
 
-    A cached entry is used only if it was certified; a corrupt cache file is recomputed.
+    A cached entry is used only if it is a certified result whose controls, replayed in the
+    env, reproduce its objectives and constraint violation (:func:`_cached_problem`: one
+    simulation of the episode). Any other file (edited, truncated, unreadable) is discarded
+    with one :class:`CacheWarning` naming it and what is wrong, recomputed and overwritten.
     """
+    import warnings
+
     get_info(env_id)
+    time_limit = check_time_limit(time_limit)
     env = gym.make(env_id, **env_kwargs)
-    fingerprint = env.unwrapped.problem.fingerprint()
-    env.close()
-    key = _key(env_id, env_kwargs, int(seed), fingerprint)
-    path = cache_dir() / f"{env_id.replace('/', '__')}-{key}.json"
-    if use_cache and path.is_file():
-        try:
-            data = json.loads(path.read_text())
-            ref = Reference(**data)
-            if ref.success:
+    try:
+        fingerprint = env.unwrapped.problem.fingerprint()
+        key = _key(env_id, env_kwargs, int(seed), fingerprint)
+        path = cache_dir() / f"{env_id.replace('/', '__')}-{key}.json"
+        if use_cache and path.is_file():
+            try:
+                data = json.loads(path.read_text())
+            except (OSError, ValueError) as exc:  # UnicodeDecodeError is a ValueError
+                cached, problem = None, f"the file is not readable JSON ({exc})"
+            else:
+                cached, problem = _cached_problem(data, env, env_id, int(seed))
+            if cached is not None:
                 if progress is not None:
-                    progress(f"read from the cache: {path}")
-                return ref
-        except (ValueError, TypeError):
-            pass  # unreadable: recompute and overwrite
+                    progress(f"read from the cache (replay checked): {path}")
+                return cached
+            message = f"cached reference {path} discarded, recomputing: {problem}"
+            warnings.warn(message, CacheWarning, stacklevel=2)
+            if progress is not None:
+                progress(message)
+            path.unlink(missing_ok=True)
+    finally:
+        env.close()
     ref = solve_reference(
         env_id,
         solver=solver,
@@ -773,7 +881,7 @@ def solve_limited(
     *,
     seed: int = 0,
     solver: str = "ipopt",
-    time_limit: float = DEFAULT_TIME_LIMIT,
+    time_limit: float | None = DEFAULT_TIME_LIMIT,
     max_iter: int | None = None,
     use_cache: bool = True,
     progress: Callable[[str], None] | None = None,
@@ -785,15 +893,17 @@ def solve_limited(
     its solves itself (status, iterations); if it has to be killed, ``status`` is ``stopped at
     the time limit (N s) ...`` with the last progress line. ``grace`` defaults to
     ``max(10 s, 10 %)`` (the child's start-up and its last phase). ``progress`` gets the
-    child's progress lines."""
+    child's progress lines. ``time_limit=None`` or ``math.inf``: no limit (the child is not
+    stopped)."""
     import multiprocessing as mp
     import queue as queue_mod
 
-    from ocp_envs.core.validation import check_number
-
     env_kwargs = dict(env_kwargs or {})
-    time_limit = check_number("time_limit", time_limit, 0.0, 1e7, low_open=True)
-    grace = max(10.0, 0.1 * time_limit) if grace is None else float(grace)
+    time_limit = check_time_limit(time_limit)
+    if time_limit is None:
+        grace = 0.0
+    else:
+        grace = max(10.0, 0.1 * time_limit) if grace is None else float(grace)
     t0 = time.monotonic()
     ctx = mp.get_context("spawn")
     q = ctx.Queue()
@@ -809,7 +919,8 @@ def solve_limited(
     last = "starting"
     try:
         while True:
-            left = t0 + time_limit + grace - time.monotonic()
+            end = math.inf if time_limit is None else t0 + time_limit + grace
+            left = end - time.monotonic()
             try:
                 tag, payload = q.get(timeout=max(0.05, min(0.5, left)))
             except queue_mod.Empty:

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import importlib
+import inspect
 import json
+import math
 import time
 
 import gymnasium as gym
@@ -11,7 +14,9 @@ import pytest
 
 from baselines.certified import (
     COLLOCATION_VARIABLES,
+    DEFAULT_TIME_LIMIT,
     RESTART_RTOL,
+    CacheWarning,
     cache_dir,
     certified_reference,
     collocation_elements,
@@ -19,7 +24,7 @@ from baselines.certified import (
     solve_limited,
     solve_reference,
 )
-from leaderboards.cli import main
+from leaderboards.cli import build_parser, main
 
 ID = "ocp_envs/BatchReactor-v0"
 
@@ -41,7 +46,8 @@ def test_cache_is_keyed_by_arguments_and_survives_corruption():
     b = certified_reference(ID, n_steps=50)
     assert b == a  # read back from the cache
     files[0].write_text("{ not json")
-    c = certified_reference(ID, n_steps=50)
+    with pytest.warns(CacheWarning, match="not readable JSON"):
+        c = certified_reference(ID, n_steps=50)
     assert c.replayed == pytest.approx(a.replayed, abs=1e-12)
     json.loads(files[0].read_text())  # rewritten whole
     certified_reference(ID, n_steps=30)
@@ -181,3 +187,81 @@ def test_episode_optima_solve_each_episodes_own_signal():
         assert r.success, r.message
         assert r.objective == pytest.approx(r.solver_objective, rel=1e-6, abs=1e-15)
     assert not np.allclose(refs[0].controls, refs[1].controls)
+
+
+# ---- safe time limits (issue 28, section 1) ------------------------------------------------------
+RIG = "ocp_envs/HydraulicRigSine-v0"
+
+
+def test_the_default_time_limit_is_finite_and_the_command_lines(capsys):
+    assert math.isfinite(DEFAULT_TIME_LIMIT) and DEFAULT_TIME_LIMIT > 0
+    for f in (solve_reference, certified_reference, solve_limited):
+        assert inspect.signature(f).parameters["time_limit"].default == DEFAULT_TIME_LIMIT, f
+    # the command line resolves its default there (no import of the solvers to parse options)
+    assert build_parser().parse_args(["solve", ID]).time_limit is None
+    with pytest.raises(SystemExit):
+        main(["solve", "--help"])
+    assert "DEFAULT_TIME_LIMIT" in capsys.readouterr().out
+
+
+def test_rig_time_limits_stop_clearly_and_no_limit_does_not_overflow():
+    """The rig's solve path fits its iterations into the time left: a tiny limit stops it with
+    the ``limit`` outcome; no limit (``None``, ``math.inf``) used to raise ``OverflowError``
+    (``int(inf)``) or be refused."""
+    kw = {"duration": 0.05}  # 50 steps: a second
+    tiny = certified_reference(RIG, time_limit=1e-3, **kw)
+    assert tiny.outcome == "limit" and not tiny.success
+    assert tiny.status.startswith("stopped at the time limit (0.001 s)"), tiny.status
+    unlimited = certified_reference(RIG, use_cache=False, time_limit=math.inf, **kw)
+    assert unlimited.status == "certified", unlimited.status
+    again = solve_reference(RIG, time_limit=None, **kw)
+    assert again.status == "certified", again.status
+    assert again.replayed == pytest.approx(unlimited.replayed, rel=1e-9)
+
+
+@pytest.mark.parametrize("bad", [0, 0.0, -1.0, math.nan, -math.inf, 1e8, "10", True, [60]])
+def test_bad_time_limits_are_refused_in_one_line(bad):
+    pattern = r"time_limit = .* must be a number of seconds in \(0, 1e\+07\], or None"
+    for f in (solve_reference, certified_reference, solve_limited):
+        with pytest.raises(ValueError, match=pattern) as err:
+            f(ID, time_limit=bad)
+        assert repr(bad) in str(err.value) and "\n" not in str(err.value)
+
+
+# ---- every env class in Gymnasium's layout (issue 28, section 3) ---------------------------------
+SECTIONS = (
+    "## Description",
+    "## Action Space",
+    "## Observation Space",
+    "## Rewards",
+    "## Starting State",
+    "## Episode End",
+    "## Arguments",
+    "## Reference values",
+    "## Version History",
+)
+
+
+def _env_classes() -> dict[str, type]:
+    from ocp_envs.registry import env_ids
+
+    out = {}
+    for env_id in env_ids():
+        module, name = gym.spec(env_id).entry_point.split(":")
+        out[env_id] = getattr(importlib.import_module(module), name)
+    return out
+
+
+@pytest.mark.parametrize("env_id", sorted(_env_classes()))
+def test_every_env_class_docstring_has_gymnasiums_layout(env_id):
+    """The README: each env's class docstring has Gymnasium's sections, in order, the spaces
+    as tables with units (its own docstring: ``__doc__`` is not inherited)."""
+    doc = _env_classes()[env_id].__doc__ or ""
+    missing = [s for s in SECTIONS if s not in doc]
+    assert not missing, f"{env_id}: missing {missing}"
+    at = [doc.index(s) for s in SECTIONS]
+    assert at == sorted(at), f"{env_id}: sections out of order"
+    spaces = (("## Action Space", "## Observation Space"), ("## Observation Space", "## Rewards"))
+    for a, b in spaces:
+        section = doc[doc.index(a) : doc.index(b)]
+        assert "| Unit |" in section, f"{env_id}: {a} has no table with units"

@@ -467,8 +467,8 @@ def certify_episode(req: SolveRequest) -> SolveRun:
     t_it = max(timing["seconds"] / max(timing["iterations"], 1), 1e-3)
 
     def nlp_within(share: float, label: str) -> tuple[Any, bool]:
-        fit = int((clock.left(share) - t_build) / t_it)
-        n_it = min(cap, fit)
+        left = clock.left(share)  # math.inf without a time limit: the cap alone
+        n_it = cap if left == math.inf else min(cap, math.floor((left - t_build) / t_it))
         if n_it < 1:
             return None, True
         clock.say(
