@@ -21,6 +21,7 @@ import numpy as np
 from gymnasium.wrappers.utils import rescale_box
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvObs, VecEnvStepReturn
 
+from ocp_envs.core.validation import real_array
 from ocp_envs.core.vector import OCPVectorEnv
 
 
@@ -49,9 +50,14 @@ class NativeVecEnv(VecEnv):
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
-        self._actions = np.asarray(actions, dtype=np.float64)
+        """Take one action in [-1, 1] per copy (``n_envs x`` the action shape, real numbers);
+        another shape, a complex or non-numeric array is refused with a ``ValueError``."""
+        shape = (self.num_envs, *self.action_space.shape)
+        self._actions = real_array("actions", actions, shape, "n_envs x action shape")
 
     def step_wait(self) -> VecEnvStepReturn:
+        if self._actions is None:
+            raise RuntimeError("step_wait() called without step_async(actions) first")
         a = np.stack([self._to_env(u) for u in self._actions.reshape(self.num_envs, -1)])
         obs, rew, term, trunc, info = self.venv.step(a)
         self._returns += rew

@@ -41,6 +41,32 @@ def real_vector(
     return a
 
 
+def real_array(name: str, value: object, shape: tuple[int, ...], what: str = "") -> np.ndarray:
+    """``value`` as a float64 array of exactly ``shape`` (real numbers, finite or not), else
+    ``ValueError`` naming the shape or dtype received and the shape expected (``what``: e.g.
+    what the axes are). Strings, booleans, objects, complex numbers (even with a zero imaginary
+    part) and ragged sequences are refused, not coerced; the message does not repeat the
+    values (a batch can be large)."""
+    expected = f"{shape}" + (f" ({what})" if what else "")
+    try:
+        a = np.asarray(value)
+    except (ValueError, TypeError):
+        raise ValueError(
+            f"{name} is not an array (a ragged sequence?); expected real numbers of shape "
+            f"{expected}"
+        ) from None
+    if a.dtype.kind == "c":
+        raise ValueError(
+            f"{name} is complex (dtype {a.dtype}); expected real numbers of shape {expected}: "
+            "the imaginary part is not dropped"
+        )
+    if a.dtype.kind not in _REAL_KINDS:
+        raise ValueError(f"{name} has dtype {a.dtype}; expected real numbers of shape {expected}")
+    if a.shape != shape:
+        raise ValueError(f"{name} of shape {a.shape}; expected {expected}")
+    return a.astype(np.float64, copy=False)
+
+
 def check_options(options: object, allowed: tuple[str, ...]) -> dict[str, Any]:
     """``reset(options=...)`` as a dict, else ``ValueError``; unknown keys are named."""
     if options is None:

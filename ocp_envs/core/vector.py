@@ -16,7 +16,8 @@ copy ``i`` of a vector env reset with seed ``s`` reproduces
 Gymnasium 1.x semantics: ``autoreset_mode`` ``"NextStep"`` (default: the step after an
 episode's end resets that copy, ignores its action and returns its reset observation with
 reward 0) or ``"SameStep"`` (reset at once; the last observation and info are in
-``info["final_obs"]`` / ``info["final_info"]``), ``single_observation_space`` /
+``info["final_obs"]`` / ``info["final_info"]``: object arrays, None for the copies that go on,
+so copies may end at different steps), ``single_observation_space`` /
 ``single_action_space``, ``info`` as arrays with ``_key`` masks.
 
 An env on a physics backend (the robot's MuJoCo) steps its ``N`` plants through the backend's
@@ -35,7 +36,9 @@ from __future__ import annotations
 
 import inspect
 import os
+import pickle
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -46,9 +49,14 @@ from gymnasium.vector.utils import batch_space
 from ocp_envs.core.compiled import compiled_external
 from ocp_envs.core.env import OCPEnv, SimulationError
 from ocp_envs.core.fastfun import FastFunction
-from ocp_envs.core.validation import check_int
+from ocp_envs.core.validation import check_int, real_array
 
 _MODES = {m.value: m for m in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)}
+_GENERATOR_BYTES = 1024
+"""A copy's ``np.random.Generator`` (PCG64) with its state (measured: about 0.9 kB)."""
+_INFO_ENTRY_BYTES = 100
+"""One entry of a Python dict of floats (``final_info``): the float, its slot and key share."""
+_SEEDS = "a non-negative int, a list of num_envs non-negative ints (or None), or None"
 
 
 class OCPVectorEnv(VectorEnv):
@@ -57,7 +65,12 @@ class OCPVectorEnv(VectorEnv):
 
     Args:
         env_id: a registered env of the project (on the CasADi map or a physics backend).
-        num_envs: copies, 1 ... 1,000,000.
+        num_envs: copies, 1 ... 1,000,000, and no more than the machine's available memory
+            holds: the memory the copies need is estimated from the single env (its signals,
+            preview grid, step inputs and outputs, physics, per copy) before anything is
+            allocated, and a ``num_envs`` that does not fit is refused with a ``ValueError``
+            that names the estimate, the available memory and the largest ``num_envs`` that
+            fits (:func:`available_memory`).
         autoreset_mode: ``"NextStep"`` (default) or ``"SameStep"``.
         jit: the mapped step compiled to C (as the single env's ``jit``: None compiles when a
             compiler is found, ``OCP_ENVS_JIT=0`` switches that off); the same for every env,
@@ -98,6 +111,7 @@ class OCPVectorEnv(VectorEnv):
                 f"{env_id} has a free final time and action_hold = {e.action_hold}: a copy "
                 "ending inside a held action is not supported; use action_hold = 1"
             )
+        _check_memory(env_id, e, n, self.autoreset_mode is AutoresetMode.SAME_STEP)
         if physics_threads is not None:
             physics_threads = check_int("physics_threads", physics_threads, 1, 1024)
         self._physics = None if e.physics is None else e.physics.batch(n, physics_threads)
@@ -200,15 +214,11 @@ class OCPVectorEnv(VectorEnv):
     def reset(
         self, *, seed: int | Sequence[int | None] | None = None, options: dict | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Reset every copy: ``seed`` an int ``s`` (copy ``i`` gets ``s + i``), a list of one
-        seed (or None) per copy, or None; ``options`` as the single env's, for every copy."""
+        """Reset every copy: ``seed`` a non-negative int ``s`` (copy ``i`` gets ``s + i``), a
+        list of one non-negative int seed (or None) per copy, or None (anything else: a
+        ``ValueError`` naming it); ``options`` as the single env's, for every copy."""
         n = self.num_envs
-        if seed is None or isinstance(seed, int | np.integer):
-            seeds = [None if seed is None else int(seed) + i for i in range(n)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != n:
-                raise ValueError(f"seed has {len(seeds)} entries; expected one per copy ({n})")
+        seeds = _check_seeds(seed, n)
         if seed is not None:
             self._np_random, self._np_random_seed = gym.utils.seeding.np_random(seeds[0])
         obs = np.zeros(self.observation_space.shape)
@@ -227,12 +237,7 @@ class OCPVectorEnv(VectorEnv):
         if not self._started:
             raise RuntimeError("step() called before reset(); call reset() first")
         n = self.num_envs
-        a = np.asarray(actions, dtype=np.float64)
-        if a.shape != self.action_space.shape:
-            raise ValueError(
-                f"actions of shape {a.shape}; expected {self.action_space.shape} (num_envs x "
-                f"action shape)"
-            )
+        a = real_array("actions", actions, self.action_space.shape, "num_envs x action shape")
         if not np.all(np.isfinite(a)):
             bad = int(np.flatnonzero(~np.all(np.isfinite(a.reshape(n, -1)), axis=1))[0])
             raise ValueError(
@@ -269,11 +274,14 @@ class OCPVectorEnv(VectorEnv):
             reward[resetting] = 0.0
             info = self._reset_many(np.flatnonzero(resetting), obs, info)
         if self.autoreset_mode is AutoresetMode.SAME_STEP and done.any():
-            info["final_obs"] = np.array([obs[i] if done[i] else None for i in range(n)])
-            info["_final_obs"] = done.copy()
-            finals = [self._one_info(info, i) if done[i] else None for i in range(n)]
-            info["final_info"] = np.array(finals, dtype=object)
-            info["_final_info"] = done.copy()
+            # object arrays filled one by one: np.array of a mix of arrays and None is ragged
+            final_obs = np.full(n, None, dtype=object)
+            final_info = np.full(n, None, dtype=object)
+            for i in np.flatnonzero(done):
+                final_obs[i] = obs[i].copy()  # a copy: the reset below overwrites obs[i]
+                final_info[i] = self._one_info(info, int(i))
+            info["final_obs"], info["_final_obs"] = final_obs, done.copy()
+            info["final_info"], info["_final_info"] = final_info, done.copy()
             info = self._reset_many(np.flatnonzero(done), obs, info)
         self._ended = done
         return obs, reward, terminated, truncated, info
@@ -390,6 +398,118 @@ class OCPVectorEnv(VectorEnv):
         if self._physics is not None and hasattr(self._physics, "close"):
             self._physics.close()
         self._env.close()
+
+
+def _check_seeds(seed: object, n: int) -> list[int | None]:
+    """``reset``'s ``seed`` as one seed (or None) per copy, else ``ValueError`` naming it."""
+    if seed is None:
+        return [None] * n
+    if _is_seed(seed):
+        return [int(seed) + i for i in range(n)]
+    listed = isinstance(seed, Sequence) and not isinstance(seed, str | bytes)
+    if not (listed or (isinstance(seed, np.ndarray) and seed.ndim == 1)):
+        raise ValueError(f"seed = {seed!r} is not {_SEEDS} (num_envs = {n})")
+    seeds = list(seed)
+    if len(seeds) != n:
+        raise ValueError(f"seed has {len(seeds)} entries; expected one per copy ({n}): {_SEEDS}")
+    for i, s in enumerate(seeds):
+        if s is not None and not _is_seed(s):
+            raise ValueError(
+                f"seed[{i}] = {s!r} is not a non-negative int or None; seed must be {_SEEDS} "
+                f"(num_envs = {n})"
+            )
+    return [None if s is None else int(s) for s in seeds]
+
+
+def _is_seed(value: object) -> bool:
+    return (
+        not isinstance(value, bool | np.bool_)
+        and isinstance(value, int | np.integer)
+        and value >= 0
+    )
+
+
+def available_memory() -> int | None:
+    """Bytes of memory that new allocations can still take: Linux's ``MemAvailable``
+    (``/proc/meminfo``), else the free physical pages (``os.sysconf``), and less where the
+    process's cgroup (v2) limit leaves less; None where none of them is known."""
+    avail = None
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                avail = int(line.split()[1]) * 1024
+                break
+    except (OSError, ValueError, IndexError):
+        pass
+    if avail is None:
+        try:
+            avail = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES")
+        except (AttributeError, OSError, ValueError):
+            pass
+    try:
+        group = Path("/sys/fs/cgroup")
+        limit = (group / "memory.max").read_text().strip()
+        if limit != "max":
+            left = int(limit) - int((group / "memory.current").read_text())
+            avail = left if avail is None else min(avail, left)
+    except (OSError, ValueError):
+        pass
+    return None if avail is None else max(avail, 0)
+
+
+def bytes_per_copy(env: OCPEnv, same_step: bool = False) -> int:
+    """An estimate of the memory one copy of ``env`` takes in an :class:`OCPVectorEnv`
+    (bytes): its disturbance and reference signals on the episode's grid, its preview grid,
+    the mapped step's inputs and outputs, a step's observations and ``info`` arrays, its two
+    generators, a copy of the physics backend (the size of its pickle: for MuJoCo the model
+    and its data), and with ``same_step`` its ``final_obs`` and ``final_info``."""
+    pr, m = env.problem, env.problem.model
+    n_steps = pr.task.n_steps
+    path, term = env.constraint_names
+    n_obs = int(np.prod(env.observation_space.shape))
+    preview = getattr(env, "preview_steps", None) if hasattr(env, "preview_grid") else None
+    grid = 0 if preview is None else n_steps + preview + 2
+    physics = 0 if env.physics is None else _pickled_size(env.physics)
+    ins = 2 * m.nx + m.nu + 2 * m.nw + m.np + 2 * pr.nr + 1 + m.ny
+    outs = m.nx + len(path) + len(term) + n_obs + 6
+    info = len(path) + len(term) + 8  # objective, violations, time, action checks, ...
+    floats = (
+        (n_steps + 1) * (m.nw + pr.nr)
+        + grid
+        + ins
+        + outs
+        + 3 * n_obs  # the reset's and the step's observations, the preview's gather
+        + 2 * info  # the step's info arrays and a reset's merged into them
+        + 8  # step counter, objective, violation, masks, ...
+    )
+    size = 8 * floats + 2 * _GENERATOR_BYTES + physics
+    if same_step:
+        size += 8 * n_obs + _INFO_ENTRY_BYTES * info
+    return size
+
+
+def _pickled_size(obj: object) -> int:
+    """The size of ``obj``'s pickle (0 where it cannot be pickled)."""
+    try:
+        return len(pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
+    except (pickle.PicklingError, TypeError, AttributeError):
+        return 0
+
+
+def _check_memory(env_id: str, env: OCPEnv, n: int, same_step: bool) -> None:
+    """Refuse ``n`` copies that the available memory does not hold (before any allocation)."""
+    avail = available_memory()
+    if avail is None:
+        return
+    per_copy = bytes_per_copy(env, same_step)
+    need = n * per_copy
+    if need > avail:
+        gib = 2.0**30
+        raise ValueError(
+            f"num_envs = {n} copies of {env_id} need about {need} bytes ({need / gib:.1f} "
+            f"GiB, {per_copy} per copy) but {avail} bytes ({avail / gib:.1f} GiB) are "
+            f"available; the largest num_envs that fits is {avail // per_copy}"
+        )
 
 
 def _merge(info: dict[str, Any], one: dict[str, Any], idx: np.ndarray, n: int) -> dict[str, Any]:
