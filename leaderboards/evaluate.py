@@ -2,7 +2,9 @@
 
 Each episode's objective is ``info["objective"]`` at the end (the true task objective); the
 constraint violation is the largest positive ``g`` seen in ``info["constraints"]`` (path
-constraints every step, terminal ones at the final step).
+constraints every step, terminal ones at the final step). Each episode keeps the actions the
+controller sent (float64, one row per step), so that :func:`replay_episode` can play them back
+from the same ``reset(seed)`` and recompute what the episode scored (``ocp-envs verify``).
 """
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import gymnasium as gym
@@ -53,6 +55,8 @@ class Episode:
     ``max_violation`` is the largest ``g > 0`` seen (path constraints every step, terminal ones
     at the end); ``integrated_violation`` the sum over steps of ``dt * sum_i max(0, g_i)`` of the
     path constraints plus the terminal violations. Step times are the controller's ``predict``.
+    ``actions``: what the controller sent at each step, as float64 (``steps`` rows of the
+    action's size), the array :func:`replay_episode` plays back.
     """
 
     seed: int
@@ -64,6 +68,7 @@ class Episode:
     step_seconds: tuple[float, ...]
     trajectory: dict[str, Any] | None = None
     parameters: dict[str, float] | None = None
+    actions: np.ndarray | None = field(default=None, compare=False, repr=False)
 
     @property
     def seconds_per_step(self) -> float:
@@ -79,8 +84,9 @@ class Episode:
 
     def row(self, **keys: Any) -> dict[str, Any]:
         """The results store's episode row: ``keys`` (job key, entry, env, split, budget,
-        training seed, reference) and what this episode measured."""
-        return {
+        training seed, reference), what this episode measured and, where they were kept, its
+        ``actions`` (rows of floats: the row stays JSON-able; the store keeps them gzipped)."""
+        row = {
             **keys,
             "episode_seed": self.seed,
             "objective": self.objective,
@@ -91,6 +97,9 @@ class Episode:
             "step_seconds_median": self.step_seconds_median,
             "step_seconds_p95": self.step_seconds_p95,
         }
+        if self.actions is not None:
+            row["actions"] = self.actions.tolist()
+        return row
 
 
 @dataclass(frozen=True)
@@ -157,8 +166,16 @@ def _trajectory(model: Any, ts: list, xs: list, us: list) -> dict[str, Any]:
     }
 
 
+def _stack(actions: Sequence[np.ndarray], width: int) -> np.ndarray:
+    """The actions of an episode's steps as one float64 array, one row per step."""
+    if not actions:
+        return np.zeros((0, width))
+    return np.concatenate([a.ravel() for a in actions]).reshape(len(actions), -1)
+
+
 def run_episode(env: gym.Env, policy: Policy, seed: int, record: bool = False) -> Episode:
-    """One episode from ``reset(seed=seed)`` to its end; ``record`` keeps the trajectory."""
+    """One episode from ``reset(seed=seed)`` to its end; ``record`` keeps the trajectory (the
+    actions are kept always)."""
     policy.reset(seed)
     obs, info = env.reset(seed=seed)
     base = env.unwrapped
@@ -168,12 +185,14 @@ def run_episode(env: gym.Env, policy: Policy, seed: int, record: bool = False) -
     total, times = 0.0, []
     clock, predict, step = time.perf_counter, policy.predict, env.step
     xs, us, ts = ([base.state.tolist()], [], [0.0]) if record else (None, None, None)
+    sent: list[np.ndarray] = []
     done = False
     while not done:
         t0 = clock()
         action, _ = predict(obs, deterministic=True)
         times.append(clock() - t0)
         obs, reward, terminated, truncated, info = step(action)
+        sent.append(np.array(action, dtype=np.float64))  # a copy: the env took it as float64
         total += reward
         done = terminated or truncated
         if info["violation"] > 0.0:  # the env's own largest violation of the step
@@ -198,7 +217,48 @@ def run_episode(env: gym.Env, policy: Policy, seed: int, record: bool = False) -
         tuple(times),
         traj,
         dict(base.parameters) if record else None,
+        _stack(sent, int(np.prod(env.action_space.shape))),
     )
+
+
+class ReplayError(RuntimeError):
+    """Stored actions that do not make one whole episode: the env wants more of them, or ends
+    before they are all played."""
+
+
+class _Replay:
+    """A policy that sends stored actions, one row per step, ignoring the observation."""
+
+    name = "replay"
+
+    def __init__(self, actions: np.ndarray):
+        self.actions = actions
+        self.played = 0
+
+    def reset(self, seed: int | None = None) -> None:
+        self.played = 0
+
+    def predict(self, obs: np.ndarray, state: Any = None, **kw: Any) -> tuple[np.ndarray, Any]:
+        if self.played >= len(self.actions):
+            raise ReplayError(f"the episode goes on past its {len(self.actions)} stored actions")
+        action = self.actions[self.played]
+        self.played += 1
+        return action, None
+
+
+def replay_episode(env: gym.Env, actions: np.ndarray, seed: int) -> Episode:
+    """The episode that ``actions`` (one row per step, as :attr:`Episode.actions`) make from
+    ``env.reset(seed=seed)``: :func:`run_episode` itself with a policy that plays them back, so
+    that objective, largest and integrated violation are computed by the same code as in the
+    evaluation. A :class:`ReplayError` when the env does not end exactly after the last one."""
+    actions = np.asarray(actions, dtype=np.float64)
+    policy = _Replay(actions)
+    episode = run_episode(env, policy, seed)
+    if policy.played != len(actions):
+        raise ReplayError(
+            f"the episode ended after {policy.played} of its {len(actions)} stored actions"
+        )
+    return episode
 
 
 def run_batch(
@@ -216,7 +276,8 @@ def run_batch(
     each episode is what :func:`run_episode` gives on ``gym.make(env_id, **env_kwargs)`` with
     that seed, to the policy's own batch-versus-single rounding (a float32 network: ~1e-7 in the
     action). Step times: the batched ``predict`` call's wall time, for every copy (the latency
-    of a decision made in the batch). ``record`` keeps the first seed's trajectory."""
+    of a decision made in the batch). ``record`` keeps the first seed's trajectory; each
+    episode keeps its copy's actions (replayed on the single env by :func:`replay_episode`)."""
     from ocp_envs.core.vector import OCPVectorEnv
 
     if not getattr(policy, "batched", False):
@@ -233,6 +294,7 @@ def run_batch(
         worst = np.maximum(0.0, g0.max(axis=0)) if g0.size else np.zeros(n)
         total = np.zeros(n)
         times: list[list[float]] = [[] for _ in range(n)]
+        sent: list[list[np.ndarray]] = [[] for _ in range(n)]
         live = np.ones(n, dtype=bool)
         objective = np.zeros(n)
         integrated = np.zeros(n)
@@ -247,8 +309,10 @@ def run_batch(
             dt = clock() - t0
             obs, reward, terminated, truncated, info = vec.step(action)
             rows = np.flatnonzero(live)
+            batch = np.asarray(action, dtype=np.float64).reshape(n, -1)
             for i in rows:
                 times[i].append(dt)
+                sent[i].append(batch[i].copy())
             total[rows] += reward[rows]
             worst[rows] = np.maximum(worst[rows], info["violation"][rows])
             steps[rows] += 1
@@ -274,6 +338,7 @@ def run_batch(
             tuple(times[i]),
             traj if i == 0 else None,
             params if (record and i == 0) else None,
+            _stack(sent[i], int(np.prod(vec.single_action_space.shape))),
         )
         for i in range(n)
     ]

@@ -46,6 +46,7 @@ COLUMNS = (
     "ms/step (p95)",
     "training",
     "robust score",
+    "verified",
 )
 
 
@@ -70,7 +71,11 @@ def _objective(x: float) -> str:
     return f"{x:.7f}"
 
 
-def _rows(env_scores: list[Score], robust: dict[str, Score]) -> list[list[str]]:
+def _rows(
+    env_scores: list[Score], robust: dict[str, Score], verified: Mapping[str, str] | None = None
+) -> list[list[str]]:
+    """The env's table rows; ``verified``: each entry's replay label
+    (:func:`leaderboards.sections.verified_labels`)."""
     rows = []
     for i, s in enumerate(env_scores, 1):
         train = "–"
@@ -91,6 +96,7 @@ def _rows(env_scores: list[Score], robust: dict[str, Score]) -> list[list[str]]:
                 f"{s.step_ms_median:.3f} ({s.step_ms_p95:.3f})",
                 train,
                 _fmt(r.score, ".2f") if r else "–",
+                (verified or {}).get(s.entry, "–"),
             ]
         )
     return rows
@@ -577,6 +583,9 @@ def render(
         else []
     )
     figs = _figures(store, all_scores, out_dir) if figures and all_scores else {}
+    episodes = store.episodes()
+    states = sections.row_states(episodes, store.action_keys(), store.verdicts())
+    labels = sections.verified_labels(episodes, states)
 
     header = [
         "# Leaderboard",
@@ -592,6 +601,7 @@ def render(
         f"- git revision of the runs: {', '.join(revs) or '–'}; report rendered at {rendered_at}",
         f"- machine: {', '.join(machines) or '–'}",
         f"- compute: {sections.compute_line(jobs, refs)}",
+        f"- verified: {sections.verification_line(states, len(store.unverified_jobs()))}",
         f"- versions: {', '.join(f'{k} {v}' for k, v in versions.items())}",
         "",
         *score_definition({s.env_id: s.scale for s in all_scores}),
@@ -600,7 +610,8 @@ def render(
     for env_id in sorted({s.env_id for s in all_scores}):
         nominal = [s for s in all_scores if s.env_id == env_id and s.split == "nominal"]
         robust = {s.entry: s for s in all_scores if s.env_id == env_id and s.split == "robust"}
-        rows = _rows(nominal, robust)
+        verified = {entry: v for (env, entry), v in labels.items() if env == env_id}
+        rows = _rows(nominal, robust, verified)
         ref = refs.get(env_id, {})
         scale = nominal[0].scale if nominal else "linear"
         ref_line = f"{_reference_line(ref)} Score: {scale} scale, {SCORE_FORMULAS[scale]}."

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from datetime import datetime
 from typing import Any
 
@@ -65,6 +65,79 @@ def compute_line(jobs: Sequence[Mapping[str, Any]], refs: Mapping[str, Mapping[s
         f"{job_h + ref_h:.2f} core-hours, one core each: {job_h:.2f} in the jobs, {ref_h:.2f} in "
         f"the reference solves and random floors{part}"
     )
+
+
+REPLAYED = {"verified": "verified", "mismatch": "mismatch", "not verifiable": "not replayable"}
+"""A replay verdict of the store (:mod:`leaderboards.verify`) as a row's state in the report."""
+
+
+def row_states(
+    episodes: Sequence[Mapping[str, Any]],
+    action_keys: Collection[tuple[str, str, int]],
+    verdicts: Mapping[tuple[str, str, int], Mapping[str, Any]],
+) -> dict[tuple[str, str, int], str]:
+    """Each episode row's state, by ``(job key, split, episode seed)``: its replay verdict
+    (``"verified"``, ``"mismatch"``, ``"not replayable"``) where it was checked against the
+    row's present values, else ``"not checked"`` where its actions are stored (``ocp-envs
+    verify`` has not run, or the row changed after it ran), else ``"not replayable"``."""
+    out = {}
+    for e in episodes:
+        key = (e["job_key"], e["split"], int(e["episode_seed"]))
+        v = verdicts.get(key)
+        current = v is not None and all(
+            e.get(k) == value for k, value in (v.get("stored") or {}).items()
+        )
+        if current and v["verdict"] in REPLAYED:
+            out[key] = REPLAYED[v["verdict"]]
+        elif key in action_keys:
+            out[key] = "not checked"
+        else:
+            out[key] = "not replayable"
+    return out
+
+
+def verified_labels(
+    episodes: Sequence[Mapping[str, Any]], states: Mapping[tuple[str, str, int], str]
+) -> dict[tuple[str, str], str]:
+    """The report's ``verified`` cell of each (env, entry), over the entry's rows on the env
+    (both splits, every training seed): ``"no (mismatch)"`` if any row's replay differs from
+    it, ``"yes"`` if every row is verified, ``"not replayable"`` or ``"not checked"`` if every
+    row is so, else ``"partly (k of n rows)"``."""
+    per: dict[tuple[str, str], list[str]] = {}
+    for e in episodes:
+        state = states[(e["job_key"], e["split"], int(e["episode_seed"]))]
+        per.setdefault((e["env_id"], e["entry"]), []).append(state)
+    out = {}
+    for key, got in per.items():
+        if "mismatch" in got:
+            out[key] = "no (mismatch)"
+        elif all(g == "verified" for g in got):
+            out[key] = "yes"
+        elif len(set(got)) == 1:
+            out[key] = got[0]
+        else:
+            out[key] = f"partly ({got.count('verified')} of {len(got)} rows)"
+    return out
+
+
+def verification_line(states: Mapping[tuple[str, str, int], str], unverified_jobs: int) -> str:
+    """The report header's line on the replays of the episode rows (``ocp-envs verify``)."""
+    n = len(states)
+    count = {s: sum(v == s for v in states.values()) for s in set(states.values())}
+    parts = [f"{count.get('verified', 0)} of {n} episode rows replayed from their stored actions"]
+    parts[0] += " and verified (`ocp-envs verify`)"
+    if count.get("mismatch"):
+        parts.append(f"{count['mismatch']} differ from their replay")
+    if count.get("not checked"):
+        parts.append(f"{count['not checked']} not checked yet")
+    if count.get("not replayable"):
+        parts.append(f"{count['not replayable']} not replayable (no stored actions)")
+    if unverified_jobs:
+        parts.append(
+            f"{unverified_jobs} jobs loaded from dump files without content hash (written "
+            "before hashes)"
+        )
+    return "; ".join(parts)
 
 
 def aggregate_section(

@@ -19,37 +19,63 @@ job, written once and never changed. A long sweep split over machines that keep 
 store in a temporary folder) is so committed job by job and resumed from a fresh store loaded
 from the folder.
 
+Every job file of a dump carries a SHA-256 of its content (``sha256``: of the canonical JSON of
+the record without that field, :func:`content_hash`), and so does every ref file; :meth:`load`
+refuses a file whose content does not match its hash, naming the file (a ref file without hash,
+from before hashes, is loaded as it is). The hash is a checksum against edited or damaged
+files, not a signature: whoever recomputes it can forge a record, which is what the stored
+actions and ``ocp-envs verify`` (:mod:`leaderboards.verify`) catch. Job files written before
+hashes (schema version 1, e.g. the committed ``leaderboards/full-store``) have none: they are
+loaded and their jobs marked unverified (``unverified_jobs``), and dumped again byte for byte as
+they were; a file without hash that stores actions (which only files with a hash do) is
+refused.
+
+Each episode's actions (the array the controller returned at each step, float64) are kept in
+``actions``, gzipped, so that :mod:`leaderboards.verify` can replay the episode and recompute its
+objective and violations; ``verdicts`` keeps the outcome of that replay per episode.
+
 Tables: ``meta`` (schema version, who made the file), ``jobs``, ``episodes``, ``curves``,
-``trajectories``, ``refs`` (certified optima). A file that is not SQLite, or a database without
-this project's ``meta`` row, is refused with a clear error instead of being written over; so is
-a damaged file (SQLite's ``quick_check`` at open), a read-only one (at the sweep's start, before
-anything is computed) and one locked for longer than the busy timeout: every database error is
-a :class:`StoreError` that names the file and what was being done.
+``trajectories``, ``refs`` (certified optima), ``actions``, ``verdicts``, ``unverified_jobs``.
+A store of schema version 1 (before the last three) is read and, where it can be written,
+upgraded in place by adding them (no existing row changes). A file that is not SQLite, or a
+database without this project's ``meta`` row, is refused with a clear error instead of being
+written over; so is a damaged file (SQLite's ``quick_check`` at open), a read-only one (at the
+sweep's start, before anything is computed) and one locked for longer than the busy timeout:
+every database error is a :class:`StoreError` that names the file and what was being done.
 """
 
 from __future__ import annotations
 
+import base64
 import csv
 import gzip
 import hashlib
 import json
+import math
 import platform
 import random
 import re
 import time
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import sqlalchemy as sa
-from sqlalchemy.exc import DBAPIError, IntegrityError, OperationalError
+from sqlalchemy.exc import ArgumentError, DBAPIError, IntegrityError, OperationalError
 
-from ocp_envs.provenance import write_bytes_atomic, write_json_atomic
+from ocp_envs.provenance import utc_now, write_bytes_atomic, write_json_atomic
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+READABLE_SCHEMAS = (1, 2)
+"""Schema versions this ocp-envs reads: 1 (before actions, verdicts and content hashes) is
+upgraded on open by adding the new tables."""
 MAGIC = "ocp-envs results"
 DUMP_FORMAT = 1  # the layout of ResultsStore.dump's folder
+HASH_KEY = "sha256"  # a dump file's content hash (of the record without this key)
+VERDICTS = ("verified", "mismatch", "not verifiable")  # leaderboards.verify's verdicts
 
 metadata = sa.MetaData()
 
@@ -118,6 +144,32 @@ refs_t = sa.Table(
     sa.Column("env_id", sa.String, primary_key=True),
     sa.Column("objective", sa.Float, nullable=False),
     sa.Column("data", sa.Text, nullable=False),  # JSON of the certified Reference
+)
+actions_t = sa.Table(
+    "actions",
+    metadata,
+    sa.Column("job_key", sa.String, sa.ForeignKey("jobs.job_key"), primary_key=True),
+    sa.Column("split", sa.String, primary_key=True),
+    sa.Column("episode_seed", sa.Integer, primary_key=True),
+    sa.Column("steps", sa.Integer, nullable=False),
+    sa.Column("width", sa.Integer, nullable=False),
+    sa.Column("data", sa.LargeBinary, nullable=False),  # gzip of the float64 array, row-major
+)
+verdicts_t = sa.Table(
+    "verdicts",
+    metadata,
+    sa.Column("job_key", sa.String, sa.ForeignKey("jobs.job_key"), primary_key=True),
+    sa.Column("split", sa.String, primary_key=True),
+    sa.Column("episode_seed", sa.Integer, primary_key=True),
+    sa.Column("verdict", sa.String, nullable=False),  # one of VERDICTS
+    sa.Column("detail", sa.Text, nullable=False),  # JSON: stored and replayed values, reason
+    sa.Column("checked_at", sa.String, nullable=False),
+)
+unverified_t = sa.Table(
+    "unverified_jobs",
+    metadata,
+    sa.Column("job_key", sa.String, sa.ForeignKey("jobs.job_key"), primary_key=True),
+    sa.Column("reason", sa.Text, nullable=False),
 )
 
 # columns that are the same in every run of the same sweep (timings and provenance excluded)
@@ -208,22 +260,211 @@ def _dump_name(key: str) -> str:
     return f"{safe}-{hashlib.sha256(key.encode('utf-8')).hexdigest()[:8]}.json.gz"
 
 
+def content_hash(record: Mapping[str, Any]) -> str:
+    """The SHA-256 (hex) of ``record`` without its :data:`HASH_KEY`, over its canonical JSON
+    (sorted keys, no spaces: the text :func:`_gz_json` writes)."""
+    body = {k: v for k, v in record.items() if k != HASH_KEY}
+    text = json.dumps(body, sort_keys=True, allow_nan=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _sealed(record: Mapping[str, Any]) -> dict[str, Any]:
+    return {**record, HASH_KEY: content_hash(record)}
+
+
+def _same_ref(old: bytes, new: bytes, record: Mapping[str, Any]) -> bool:
+    """Whether a dump's ref file ``old`` holds ``record``: the same bytes as ``new``, or a file
+    from before hashes with the same content (left as it is, not re-hashed)."""
+    if old == new:
+        return True
+    try:
+        rec = json.loads(gzip.decompress(old))
+    except (OSError, ValueError, EOFError):
+        return False
+    same = json.loads(json.dumps(record, allow_nan=True))
+    return isinstance(rec, dict) and HASH_KEY not in rec and rec == same
+
+
+def pack_actions(actions: Any) -> tuple[int, int, bytes]:
+    """An episode's actions (one row of floats per step) as the store keeps them: ``(steps,
+    width, gzip of the little-endian float64 array, row-major)``."""
+    a = np.asarray(actions, dtype="<f8")
+    if a.ndim != 2:
+        if a.size:
+            raise ValueError(f"actions of shape {a.shape}: expected one row per step")
+        a = a.reshape(0, 0)
+    return a.shape[0], a.shape[1], gzip.compress(a.tobytes(), mtime=0)
+
+
+def unpack_actions(steps: int, width: int, data: bytes) -> np.ndarray:
+    """The float64 ``(steps, width)`` array of :func:`pack_actions`; a ValueError if ``data``
+    is not that."""
+    try:
+        raw = gzip.decompress(bytes(data))
+    except (OSError, EOFError, ValueError, TypeError) as exc:
+        raise ValueError(f"the stored actions are not gzip data ({exc})") from exc
+    if len(raw) != 8 * steps * width:
+        raise ValueError(
+            f"the stored actions hold {len(raw)} bytes, not {steps} x {width} float64 values"
+        )
+    return np.frombuffer(raw, dtype="<f8").reshape(steps, width).astype(np.float64)
+
+
+def _actions_record(steps: int, width: int, data: bytes) -> dict[str, Any]:
+    """Stored actions in a dump's episode record."""
+    return {"shape": [steps, width], "gzip_float64_base64": base64.b64encode(data).decode()}
+
+
+def _actions_from_record(value: Any) -> tuple[int, int, bytes]:
+    """``(steps, width, data)`` from an episode row's ``actions``: the rows of floats that
+    :meth:`~leaderboards.evaluate.Episode.row` gives, or a dump's :func:`_actions_record`."""
+    if not isinstance(value, Mapping):
+        return pack_actions(value)
+    shape, text = value.get("shape"), value.get("gzip_float64_base64")
+    if (
+        not isinstance(shape, list)
+        or len(shape) != 2
+        or not all(isinstance(n, int) and not isinstance(n, bool) and n >= 0 for n in shape)
+        or not isinstance(text, str)
+    ):
+        raise ValueError("the actions are not {shape: [steps, width], gzip_float64_base64: ...}")
+    try:
+        data = base64.b64decode(text, validate=True)
+    except ValueError as exc:
+        raise ValueError(f"the actions are not base64 ({exc})") from exc
+    unpack_actions(shape[0], shape[1], data)  # checks it
+    return shape[0], shape[1], data
+
+
+_KINDS = ((sa.Float, (int, float), "a number"), (sa.Integer, (int,), "an integer"))
+
+
+def _field_problem(col: sa.Column, value: Any) -> str | None:
+    """What is wrong with ``value`` for column ``col`` (None: nothing)."""
+    nan = isinstance(value, float) and math.isnan(value)
+    if value is None or nan:
+        if col.nullable and not col.primary_key:
+            return None
+        return f"is {'NaN' if nan else 'null'}, where the store requires a value"
+    for kind, types, what in _KINDS:
+        if isinstance(col.type, kind):
+            ok = isinstance(value, types) and not isinstance(value, bool)
+            return None if ok else f"is not {what}"
+    if isinstance(col.type, sa.String) and not isinstance(value, str):
+        return "is not a string"
+    return None
+
+
+def _check_row(table: sa.Table, row: Any, what: str, extra: Sequence[str] = ()) -> None:
+    """``row`` as one row of ``table`` (its id aside), or a ValueError naming ``what``, the
+    field and the value."""
+    if not isinstance(row, Mapping):
+        raise ValueError(f"{what} is not an object")
+    for key in row:
+        if key not in table.c and key not in extra:
+            raise ValueError(f"{what} has field {key!r}, which is not a column of {table.name}")
+    for col in table.c:
+        if col.name == "id":
+            continue
+        if col.name not in row:
+            raise ValueError(f"{what} lacks field {col.name!r}")
+        problem = _field_problem(col, row[col.name])
+        if problem is not None:
+            shown = repr(row[col.name])
+            shown = shown if len(shown) <= 60 else shown[:57] + "..."
+            raise ValueError(f"{what}: field {col.name!r} = {shown} {problem}")
+
+
+def _check_job_record(rec: Any) -> None:
+    """A dump's job record as :meth:`ResultsStore.write_job` takes it, or a ValueError that
+    names the field and its value."""
+    if not isinstance(rec, Mapping):
+        raise ValueError("the record is not an object")
+    for key in ("job", "episodes", "curve", "trajectory"):
+        if key not in rec:
+            raise ValueError(f"the record lacks {key!r}")
+    _check_row(jobs_t, rec["job"], "the job row")
+    if not isinstance(rec["episodes"], list):
+        raise ValueError("'episodes' is not a list")
+    for i, e in enumerate(rec["episodes"]):
+        what = f"episode row {i}"
+        if isinstance(e, Mapping):
+            what += f" (split {e.get('split')!r}, episode seed {e.get('episode_seed')!r})"
+        _check_row(episodes_t, e, what, extra=("actions",))
+        if e["job_key"] != rec["job"]["job_key"]:
+            raise ValueError(f"{what}: field 'job_key' = {e['job_key']!r} is not the job's")
+        if e.get("actions") is not None:
+            try:
+                _actions_from_record(e["actions"])
+            except ValueError as exc:
+                raise ValueError(f"{what}: field 'actions': {exc}") from exc
+    curve = rec["curve"]
+    if not isinstance(curve, list) or not all(
+        isinstance(p, list)
+        and len(p) == 2
+        and _field_problem(curves_t.c.env_steps, p[0]) is None
+        and _field_problem(curves_t.c.objective, p[1]) is None
+        for p in curve
+    ):
+        raise ValueError("'curve' is not a list of [env steps, objective] pairs of numbers")
+    if rec["trajectory"] is not None and not isinstance(rec["trajectory"], Mapping):
+        raise ValueError("'trajectory' is not an object")
+
+
+def _check_ref_record(rec: Any) -> None:
+    if not isinstance(rec, Mapping) or not {"env_id", "objective", "data"} <= set(rec):
+        raise ValueError("the record is not {env_id, objective, data}")
+    if not isinstance(rec["env_id"], str):
+        raise ValueError(f"field 'env_id' = {rec['env_id']!r} is not a string")
+    obj = rec["objective"]
+    if isinstance(obj, bool) or not isinstance(obj, int | float):
+        raise ValueError(f"field 'objective' = {obj!r} is not a number")
+    if not isinstance(rec["data"], Mapping):
+        raise ValueError("field 'data' is not an object")
+
+
+_DRIVERS = {
+    "psycopg": "psycopg[binary]",
+    "psycopg2": "psycopg2-binary",
+    "MySQLdb": "mysqlclient",
+    "pymysql": "PyMySQL",
+    "cx_Oracle": "cx_Oracle",
+}
+"""The pip package of a database driver module, where the two names differ."""
+
+
 class ResultsStore:
     """Open (creating if needed) a results database by path or SQLAlchemy URL.
 
     An SQLite file is put in WAL mode and every writer waits up to ``busy_timeout`` seconds
     for another's transaction, so several sweeps may share one file (on a local disk). Every
     database error comes out as a :class:`StoreError` that says what is wrong with the file.
+
+    ``create=False`` (for the commands that read a store: report, dump, verify) refuses a
+    missing file, an empty one and a database without this project's tables before anything
+    is written to it, instead of making it a new store.
     """
 
     def __init__(
-        self, url_or_path: str | Path = "results.sqlite", busy_timeout: float = BUSY_TIMEOUT_S
+        self,
+        url_or_path: str | Path = "results.sqlite",
+        busy_timeout: float = BUSY_TIMEOUT_S,
+        create: bool = True,
     ):
         url = str(url_or_path)
         self.where = url
+        self._create = create
+        self._absent: set[str] = set()  # tables of a read-only version-1 store: read as empty
         if "://" not in url:
             path = Path(url)
             self.where = str(path)
+            if not create and not path.is_file():
+                raise StoreError(f"{path}: no such results file")
+            if not create and path.stat().st_size == 0:
+                raise StoreError(
+                    f"{path} is an empty file, not a results store (it was left as it is); "
+                    "give the --db of a sweep"
+                )
             try:
                 if path.is_file() and path.stat().st_size > 0:
                     with path.open("rb") as fh:
@@ -239,13 +480,39 @@ class ResultsStore:
             url = default_url(path)
         self.url = url
         self.busy_timeout = float(busy_timeout)
-        self._sqlite = sa.engine.make_url(url).get_backend_name() == "sqlite"
+        self.engine = self._engine(url)
+        with self._guard("open it"):
+            self._init_schema()
+
+    def _engine(self, url: str) -> sa.Engine:
+        """The SQLAlchemy engine of ``url``; an unknown scheme or a driver that is not
+        installed as a StoreError that says what to give or install."""
+        try:
+            parsed = sa.engine.make_url(url)
+        except ArgumentError as exc:
+            raise StoreError(f"--db {url!r} is neither a file path nor a database URL") from exc
+        shown = parsed.render_as_string(hide_password=True) if parsed.password else url
+        if "://" in self.where:
+            self.where = shown  # no password in any message
+        self._sqlite = parsed.get_backend_name() == "sqlite"
         kw: dict[str, Any] = {}
         if self._sqlite:
             kw["connect_args"] = {"timeout": self.busy_timeout}
-        self.engine = sa.create_engine(url, **kw)
-        with self._guard("open it"):
-            self._init_schema()
+        try:
+            return sa.create_engine(parsed, **kw)
+        except ModuleNotFoundError as exc:
+            module = (exc.name or "").split(".")[0]
+            package = _DRIVERS.get(module, module)
+            raise StoreError(
+                f"{shown}: the {parsed.get_backend_name()} driver {module!r} is not installed; "
+                f"install it (pip install '{package}') or name another driver in the URL "
+                f"({parsed.get_backend_name()}+DRIVER://...)"
+            ) from exc
+        except ArgumentError as exc:  # NoSuchModuleError: no dialect of that name
+            raise StoreError(
+                f"{shown}: unknown database URL scheme {parsed.drivername!r} ({exc}); give a "
+                "file path, sqlite:///PATH or a server URL such as postgresql://USER@HOST/DB"
+            ) from exc
 
     def close(self) -> None:
         """Close the pooled connections (SQLite then folds its ``-wal`` file back in)."""
@@ -286,6 +553,15 @@ class ResultsStore:
         except DBAPIError as exc:
             raise self._error(exc, action) from exc
 
+    def _writable(self, action: str) -> None:
+        """A read-only store of schema version 1 (not upgraded): a StoreError for ``action``."""
+        if self._absent:
+            raise StoreError(
+                f"{self.where} is read-only (a store of schema version 1 that could not be "
+                f"upgraded): cannot {action}; make the file and its folder writable, or give "
+                "another --db path"
+            )
+
     @contextmanager
     def _transaction(self) -> Iterator[sa.Connection]:
         """One write transaction; on SQLite it takes the write lock at once (``BEGIN
@@ -296,34 +572,59 @@ class ResultsStore:
             yield con
             con.commit()
 
-    def _init_schema(self) -> None:
-        if self._sqlite:
-            self._prepare_sqlite()
-        insp = sa.inspect(self.engine)
-        tables = set(insp.get_table_names())
-        self._refuse_foreign(tables)
-        if tables >= set(metadata.tables):
+    def _meta_rows(self) -> tuple[set[str], dict[str, str]]:
+        """The database's tables and its ``meta`` rows (none without a meta table)."""
+        tables = set(sa.inspect(self.engine).get_table_names())
+        rows: dict[str, str] = {}
+        if "meta" in tables:
             with self.engine.connect() as con:
                 rows = dict(con.execute(sa.select(meta_t.c.key, meta_t.c.value)).all())
-            if rows:
-                self._check_meta(rows)
-                return
-        # new (or half-created): create it under the write lock, after looking again, since
-        # another process may be creating the same file right now
-        with self._transaction() as con:
-            self._refuse_foreign(set(sa.inspect(con).get_table_names()))
-            metadata.create_all(con)
-            rows = dict(con.execute(sa.select(meta_t.c.key, meta_t.c.value)).all())
+        return tables, rows
+
+    def _init_schema(self) -> None:
+        if not self._create:  # looked at before anything (WAL mode included) is written
+            tables, rows = self._meta_rows()
+            self._refuse_foreign(tables)
             if not rows:
-                con.execute(
-                    meta_t.insert(),
-                    [
-                        {"key": "magic", "value": MAGIC},
-                        {"key": "schema_version", "value": str(SCHEMA_VERSION)},
-                    ],
+                raise StoreError(
+                    f"{self.where} is not a results store (it holds no ocp-envs tables; it "
+                    "was left as it is); give the --db of a sweep"
                 )
-            else:
-                self._check_meta(rows)
+        if self._sqlite:
+            self._prepare_sqlite()
+        tables, rows = self._meta_rows()
+        self._refuse_foreign(tables)
+        if rows:
+            self._check_meta(rows)
+            if tables >= set(metadata.tables) and rows["schema_version"] == str(SCHEMA_VERSION):
+                return
+        # new, half-created or of version 1: create the missing tables under the write lock,
+        # after looking again, since another process may be creating the same file right now
+        try:
+            with self._transaction() as con:
+                self._refuse_foreign(set(sa.inspect(con).get_table_names()))
+                metadata.create_all(con)
+                rows = dict(con.execute(sa.select(meta_t.c.key, meta_t.c.value)).all())
+                if not rows:
+                    con.execute(
+                        meta_t.insert(),
+                        [
+                            {"key": "magic", "value": MAGIC},
+                            {"key": "schema_version", "value": str(SCHEMA_VERSION)},
+                        ],
+                    )
+                else:
+                    self._check_meta(rows)
+                    con.execute(
+                        meta_t.update()
+                        .where(meta_t.c.key == "schema_version")
+                        .values(value=str(SCHEMA_VERSION))
+                    )
+        except OperationalError as exc:
+            if not rows or "readonly" not in str(exc.orig).lower():
+                raise
+            # a read-only store of version 1: read it as it is, the new tables as empty
+            self._absent = set(metadata.tables) - tables
 
     def _prepare_sqlite(self) -> None:
         database = sa.engine.make_url(self.url).database or ""
@@ -373,11 +674,11 @@ class ResultsStore:
 
     def _check_meta(self, rows: Mapping[str, str]) -> None:
         if rows.get("magic") != MAGIC:
-            raise StoreError(f"{self.url} is not an ocp-envs results database")
-        if rows.get("schema_version") != str(SCHEMA_VERSION):
+            raise StoreError(f"{self.where} is not an ocp-envs results database")
+        if rows.get("schema_version") not in {str(v) for v in READABLE_SCHEMAS}:
             raise StoreError(
-                f"{self.url} has schema version {rows.get('schema_version')}, this "
-                f"ocp-envs reads version {SCHEMA_VERSION}"
+                f"{self.where} has schema version {rows.get('schema_version')}, this "
+                f"ocp-envs reads versions {', '.join(map(str, READABLE_SCHEMAS))}"
             )
 
     # ---- the sweep's arguments ----------------------------------------------------------------
@@ -453,11 +754,19 @@ class ResultsStore:
         episodes: Sequence[Mapping[str, Any]],
         curve: Sequence[tuple[int, float]] = (),
         trajectory: Mapping[str, Any] | None = None,
+        *,
+        unverified: str | None = None,
     ) -> bool:
         """All of one job in one transaction (the job's mark included). Returns False, and
         writes nothing, when the job is already there (finished by another sweep on the same
-        store): its rows stay in the store exactly once."""
+        store): its rows stay in the store exactly once.
+
+        An episode row's ``actions`` (the rows of floats of
+        :meth:`~leaderboards.evaluate.Episode.row`, or a dump's record of them) go into the
+        ``actions`` table; ``unverified``: why the job's content cannot be trusted as written
+        by a sweep (loaded from a dump file without content hash), kept in ``unverified_jobs``."""
         key = job["job_key"]
+        self._writable(f"write job {key}")
         with self._guard(f"write job {key}"):
             try:
                 with self._transaction() as con:
@@ -465,6 +774,8 @@ class ResultsStore:
                     if con.execute(q).first() is not None:
                         return False
                     self._insert_job(con, job, episodes, curve, trajectory)
+                    if unverified is not None:
+                        con.execute(unverified_t.insert(), [{"job_key": key, "reason": unverified}])
             except IntegrityError:
                 # a server database without SQLite's write lock: the other writer won the race
                 if self.has_job(key):
@@ -481,8 +792,27 @@ class ResultsStore:
         trajectory: Mapping[str, Any] | None,
     ) -> None:
         con.execute(jobs_t.insert(), [dict(job)])
-        if episodes:
-            con.execute(episodes_t.insert(), [dict(e) for e in episodes])
+        rows, actions = [], []
+        for e in episodes:
+            row = dict(e)
+            stored = row.pop("actions", None)
+            rows.append(row)
+            if stored is not None:
+                steps, width, data = _actions_from_record(stored)
+                actions.append(
+                    {
+                        "job_key": job["job_key"],
+                        "split": row["split"],
+                        "episode_seed": row["episode_seed"],
+                        "steps": steps,
+                        "width": width,
+                        "data": data,
+                    }
+                )
+        if rows:
+            con.execute(episodes_t.insert(), rows)
+        if actions:
+            con.execute(actions_t.insert(), actions)
         if curve:
             con.execute(
                 curves_t.insert(),
@@ -507,6 +837,8 @@ class ResultsStore:
 
     # ---- reading ------------------------------------------------------------------------------
     def _rows(self, table: sa.Table, order: Iterable[Any] = ()) -> list[dict[str, Any]]:
+        if table.name in self._absent:
+            return []
         with self._guard(f"read table {table.name}"), self.engine.connect() as con:
             q = sa.select(table)
             for col in order:
@@ -548,6 +880,83 @@ class ResultsStore:
             }
             for r in self._rows(refs_t)
         }
+
+    def action_keys(self) -> set[tuple[str, str, int]]:
+        """``(job key, split, episode seed)`` of every episode whose actions are stored."""
+        if "actions" in self._absent:
+            return set()
+        a = actions_t.c
+        with self._guard("read the stored actions"), self.engine.connect() as con:
+            q = sa.select(a.job_key, a.split, a.episode_seed)
+            return {(k, s, int(e)) for k, s, e in con.execute(q)}
+
+    def episode_actions(self, job_key: str) -> dict[tuple[str, int], np.ndarray]:
+        """The stored actions of job ``job_key``'s episodes, by ``(split, episode seed)``: a
+        float64 array of one row per step. A blob that is not what it says is a StoreError."""
+        if "actions" in self._absent:
+            return {}
+        a = actions_t.c
+        with self._guard(f"read the actions of job {job_key}"), self.engine.connect() as con:
+            q = sa.select(a.split, a.episode_seed, a.steps, a.width, a.data)
+            found = list(con.execute(q.where(a.job_key == job_key)))
+        out = {}
+        for split, seed, steps, width, data in found:
+            try:
+                out[(split, int(seed))] = unpack_actions(steps, width, data)
+            except ValueError as exc:
+                raise StoreError(
+                    f"{self.where} is damaged: the actions of {job_key} ({split}, episode seed "
+                    f"{seed}): {exc}"
+                ) from exc
+        return out
+
+    def unverified_jobs(self) -> dict[str, str]:
+        """Job key -> why its content is unverified (loaded from a dump file without hash)."""
+        return {r["job_key"]: r["reason"] for r in self._rows(unverified_t)}
+
+    def verdicts(self) -> dict[tuple[str, str, int], dict[str, Any]]:
+        """The last replay verdict of each checked episode, by ``(job key, split, episode
+        seed)``: ``verdict`` (one of :data:`VERDICTS`), ``checked_at`` and the ``detail``
+        (``stored`` and ``replayed`` values, ``reason``)."""
+        out = {}
+        for r in self._rows(verdicts_t):
+            key = (r["job_key"], r["split"], int(r["episode_seed"]))
+            detail = self._json(r["detail"], f"the verdict of {key}")
+            out[key] = {"verdict": r["verdict"], "checked_at": r["checked_at"], **detail}
+        return out
+
+    def write_verdicts(self, verdicts: Sequence[Mapping[str, Any]]) -> None:
+        """Record replay verdicts (each: ``job_key``, ``split``, ``episode_seed``, ``verdict``
+        and the JSON-able ``detail``), replacing earlier ones of the same episodes, in one
+        transaction."""
+        rows = []
+        for v in verdicts:
+            if v["verdict"] not in VERDICTS:
+                raise ValueError(f"verdict {v['verdict']!r} is not one of {VERDICTS}")
+            rows.append(
+                {
+                    "job_key": v["job_key"],
+                    "split": v["split"],
+                    "episode_seed": int(v["episode_seed"]),
+                    "verdict": v["verdict"],
+                    "detail": json.dumps(v.get("detail", {}), allow_nan=True, default=str),
+                    "checked_at": v.get("checked_at") or utc_now(),
+                }
+            )
+        if not rows:
+            return
+        self._writable("record the verdicts")
+        t = verdicts_t.c
+        with self._guard("record the verdicts"), self._transaction() as con:
+            for r in rows:
+                con.execute(
+                    verdicts_t.delete().where(
+                        (t.job_key == r["job_key"])
+                        & (t.split == r["split"])
+                        & (t.episode_seed == r["episode_seed"])
+                    )
+                )
+            con.execute(verdicts_t.insert(), rows)
 
     def export(self, path: str | Path) -> Path:
         """Episode rows joined with their job's provenance, as ``.csv`` or ``.json``."""
@@ -591,29 +1000,37 @@ class ResultsStore:
         """Write this store into ``directory`` as files: ``meta.json`` (format, schema, the
         sweep's arguments), ``refs/<env>.json.gz`` (each env's certified-optimum record) and
         ``jobs/<job>.json.gz`` (one per finished job: its row, its episode rows, its learning
-        curve and its sample trajectory); ``jobs``: only those job keys (a sweep dumps each job
-        as it is written), else every job.
+        curve, its sample trajectory and each episode's stored actions, with the record's
+        content hash); ``jobs``: only those job keys (a sweep dumps each job as it is written),
+        else every job. A job loaded from a file without hash is written without one again,
+        byte for byte as that file (it is not vouched for by a hash it never had). The replay
+        verdicts are not dumped: ``ocp-envs verify`` checks the loaded store again.
 
         A job's file is written once: dumping again (after a resume has finished more jobs)
-        adds the new jobs' files and rewrites ``meta.json`` and the refs (their planning time
-        grows with each resume), so that the folder can be committed to git job by job. A
-        folder that holds another sweep, or a job file with other content than this store's
-        job of that key, is refused before anything is written. Returns the number of job
-        files written and of those already there."""
+        adds the new jobs' files and rewrites ``meta.json`` and the refs whose content changed
+        (their planning time grows with each resume), so that the folder can be committed to
+        git job by job (a ref file from before hashes whose content is the same is left as it
+        is). A folder that holds another sweep, or a job file with other content than this
+        store's job of that key, is refused before anything is written. Returns the number of
+        job files written and of those already there."""
         directory = Path(directory)
         if directory.exists() and not directory.is_dir():
             raise StoreError(f"dump folder {directory} is a file; give a folder")
         sweep = self.sweep_args()
-        old = self._dump_meta(directory) if (directory / "meta.json").is_file() else None
+        old = _dump_meta(directory) if (directory / "meta.json").is_file() else None
         if old is not None and old.get("sweep") != sweep:
             raise StoreError(
                 f"{directory} holds a dump of another sweep (stored {old.get('sweep')}, this "
                 f"store's {sweep}); dump into another folder"
             )
         keys = sorted(self.done_jobs()) if jobs is None else list(jobs)
-        files = {
-            directory / "jobs" / _dump_name(key): _gz_json(self._job_record(key)) for key in keys
-        }
+        unverified = self.unverified_jobs()  # from files without hash: written as they were
+        files = {}
+        for key in keys:
+            rec = self._job_record(key)
+            files[directory / "jobs" / _dump_name(key)] = _gz_json(
+                rec if key in unverified else _sealed(rec)
+            )
         clash = [p for p, b in files.items() if p.is_file() and p.read_bytes() != b]
         if clash:
             raise StoreError(
@@ -630,9 +1047,10 @@ class ResultsStore:
                 written += 1
         for env_id, ref in self.references().items():
             objective = ref.pop("objective")
-            data = _gz_json({"env_id": env_id, "objective": objective, "data": ref})
+            rec = {"env_id": env_id, "objective": objective, "data": ref}
+            data = _gz_json(_sealed(rec))
             path = directory / "refs" / _dump_name(env_id)
-            if not path.is_file() or path.read_bytes() != data:
+            if not path.is_file() or not _same_ref(path.read_bytes(), data, rec):
                 write_bytes_atomic(path, data)
         meta = {"format": DUMP_FORMAT, "schema_version": SCHEMA_VERSION, "sweep": sweep}
         write_json_atomic(directory / "meta.json", meta, indent=1)
@@ -644,12 +1062,24 @@ class ResultsStore:
             job = con.execute(sa.select(jobs_t).where(jobs_t.c.job_key == key)).first()
             if job is None:
                 raise StoreError(f"{self.where} holds no finished job {key!r}")
-            e, c, t = episodes_t.c, curves_t.c, trajectories_t.c
+            e, c, t, a = episodes_t.c, curves_t.c, trajectories_t.c, actions_t.c
             episodes = con.execute(
                 sa.select(episodes_t)
                 .where(e.job_key == key)
                 .order_by(e.split, e.train_seed, e.episode_seed)
             )
+            actions = {}
+            if "actions" not in self._absent:
+                q = sa.select(a.split, a.episode_seed, a.steps, a.width, a.data)
+                for split, seed, steps, width, data in con.execute(q.where(a.job_key == key)):
+                    actions[(split, int(seed))] = _actions_record(steps, width, bytes(data))
+            rows = []
+            for r in episodes:
+                row = {k: v for k, v in r._mapping.items() if k != "id"}
+                stored = actions.get((row["split"], int(row["episode_seed"])))
+                if stored is not None:
+                    row["actions"] = stored
+                rows.append(row)
             curve = con.execute(
                 sa.select(c.env_steps, c.objective).where(c.job_key == key).order_by(c.env_steps)
             )
@@ -657,70 +1087,131 @@ class ResultsStore:
             traj = None if raw is None else self._json(raw, f"the trajectory of {key}")
             return {
                 "job": dict(job._mapping),
-                "episodes": [{k: v for k, v in r._mapping.items() if k != "id"} for r in episodes],
+                "episodes": rows,
                 "curve": [[int(s), j] for s, j in curve],
                 "trajectory": traj,
             }
 
-    @staticmethod
-    def _dump_meta(directory: Path) -> dict[str, Any]:
-        path = directory / "meta.json"
-        try:
-            meta = json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, ValueError) as exc:
-            raise StoreError(f"{path} cannot be read as a store dump's meta.json ({exc})") from exc
-        if not isinstance(meta, dict) or meta.get("format") != DUMP_FORMAT:
-            raise StoreError(
-                f"{path}: dump format {meta.get('format') if isinstance(meta, dict) else meta!r}"
-                f", this ocp-envs reads format {DUMP_FORMAT}"
-            )
-        if meta.get("schema_version") != SCHEMA_VERSION:
-            raise StoreError(
-                f"{path}: schema version {meta.get('schema_version')}, this ocp-envs reads "
-                f"version {SCHEMA_VERSION}"
-            )
-        return meta
+    def load(self, directory: str | Path | StoreDump) -> int:
+        """Add a folder written by :meth:`dump` (or its :func:`read_dump`) to this store: its
+        sweep's arguments (refused when this store holds another sweep), the refs this store
+        does not have yet, and each job this store does not have yet, each in one
+        transaction as a sweep writes it. A resume then continues the sweep. Returns the
+        number of jobs added.
 
-    def load(self, directory: str | Path) -> int:
-        """Add a folder written by :meth:`dump` to this store: its sweep's arguments (refused
-        when this store holds another sweep), the refs this store does not have yet, and each
-        job this store does not have yet, each in one transaction as a sweep writes it. A
-        resume then continues the sweep. Returns the number of jobs added."""
-        directory = Path(directory)
-        if not (directory / "meta.json").is_file():
-            raise StoreError(f"{directory} is not a store dump (no meta.json in it)")
-        meta = self._dump_meta(directory)
-        sweep = meta.get("sweep")
+        Every file is read and checked before anything is written (:func:`read_dump`): a
+        damaged file, one whose content hash does not match, or a record that the store
+        cannot hold is refused, naming the file, and nothing is loaded. The jobs of files
+        without hash (written before hashes) are loaded and marked unverified."""
+        dump = directory if isinstance(directory, StoreDump) else read_dump(directory)
+        sweep = dump.meta.get("sweep")
         mine = self.sweep_args()
         if mine is not None and sweep is not None and mine != sweep:
             raise StoreError(
-                f"{self.where} holds a sweep with other arguments than the dump {directory} "
-                f"({mine} against {sweep}); load it into another --db"
+                f"{self.where} holds a sweep with other arguments than the dump "
+                f"{dump.directory} ({mine} against {sweep}); load it into another --db"
             )
-        records = []
-        for table in ("refs", "jobs"):
-            for path in sorted((directory / table).glob("*.json.gz")):
-                try:
-                    records.append((table, path, json.loads(gzip.decompress(path.read_bytes()))))
-                except (OSError, ValueError, EOFError) as exc:
-                    raise StoreError(f"{path} is damaged ({exc}); nothing was loaded") from exc
         if sweep is not None and mine is None:
             with self._guard("record the sweep's arguments"), self._transaction() as con:
                 con.execute(meta_t.delete().where(meta_t.c.key == "sweep"))
                 con.execute(meta_t.insert(), [{"key": "sweep", "value": json.dumps(sweep)}])
         have = set(self.references())
+        for _, rec in dump.refs:
+            if rec["env_id"] not in have:
+                self.write_reference(rec["env_id"], rec["objective"], rec["data"])
         added = 0
-        for table, path, rec in records:
+        for _, rec, unverified in dump.jobs:
+            curve = [(int(s), float(j)) for s, j in rec["curve"]]
+            added += self.write_job(
+                rec["job"], rec["episodes"], curve, rec["trajectory"], unverified=unverified
+            )
+        return added
+
+
+@dataclass(frozen=True)
+class StoreDump:
+    """A store dump's folder as read and checked by :func:`read_dump`."""
+
+    directory: Path
+    meta: dict[str, Any]
+    refs: tuple[tuple[Path, dict[str, Any]], ...]
+    jobs: tuple[tuple[Path, dict[str, Any], str | None], ...]  # path, record, why unverified
+
+
+def _dump_meta(directory: Path) -> dict[str, Any]:
+    path = directory / "meta.json"
+    try:
+        meta = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise StoreError(f"{path} cannot be read as a store dump's meta.json ({exc})") from exc
+    if not isinstance(meta, dict) or meta.get("format") != DUMP_FORMAT:
+        raise StoreError(
+            f"{path}: dump format {meta.get('format') if isinstance(meta, dict) else meta!r}"
+            f", this ocp-envs reads format {DUMP_FORMAT}"
+        )
+    if meta.get("schema_version") not in READABLE_SCHEMAS:
+        raise StoreError(
+            f"{path}: schema version {meta.get('schema_version')}, this ocp-envs reads "
+            f"versions {', '.join(map(str, READABLE_SCHEMAS))}"
+        )
+    return meta
+
+
+def read_dump(directory: str | Path) -> StoreDump:
+    """Read every file of a store dump and check it, writing nothing: each file must be
+    gzipped JSON, its content must match its content hash (:data:`HASH_KEY`) where it has
+    one, and each record must be one the store can hold (numbers where the columns hold
+    numbers, no NaN where a value is required). A file without hash is accepted only in the
+    layout from before hashes (no stored actions); its job is returned as unverified.
+    Anything else is a :class:`StoreError` that names the file (and the field and value)."""
+    directory = Path(directory)
+    if not (directory / "meta.json").is_file():
+        raise StoreError(f"{directory} is not a store dump (no meta.json in it)")
+    meta = _dump_meta(directory)
+    refs: list[tuple[Path, dict[str, Any]]] = []
+    jobs: list[tuple[Path, dict[str, Any], str | None]] = []
+    for table in ("refs", "jobs"):
+        for path in sorted((directory / table).glob("*.json.gz")):
+            try:
+                rec = json.loads(gzip.decompress(path.read_bytes()))
+            except (OSError, ValueError, EOFError) as exc:
+                raise StoreError(f"{path} is damaged ({exc}); nothing was loaded") from exc
+            if not isinstance(rec, dict):
+                raise StoreError(f"{path} is not a record of a store dump; nothing was loaded")
+            unverified = None
+            if HASH_KEY in rec:
+                stored, actual = rec.pop(HASH_KEY), content_hash(rec)
+                if stored != actual:
+                    raise StoreError(
+                        f"{path}: the content hash does not match (stored {str(stored)[:16]}..., "
+                        f"content {actual[:16]}...): the file was edited or damaged after it "
+                        "was written; nothing was loaded. Restore it from where the dump came "
+                        "from (its git history, a copy)"
+                    )
+            elif table == "jobs" and any(
+                isinstance(e, Mapping) and "actions" in e for e in rec.get("episodes") or []
+            ):
+                raise StoreError(
+                    f"{path} has no content hash but stores actions, which only files with a "
+                    "hash do: it was edited after it was written; nothing was loaded"
+                )
+            else:
+                unverified = (
+                    f"loaded from {path.name}, a dump file without content hash (written "
+                    "before hashes)"
+                )
             try:
                 if table == "refs":
-                    if rec["env_id"] not in have:
-                        self.write_reference(rec["env_id"], rec["objective"], rec["data"])
-                    continue
-                curve = [(int(s), float(j)) for s, j in rec["curve"]]
-                added += self.write_job(rec["job"], rec["episodes"], curve, rec["trajectory"])
-            except (KeyError, TypeError) as exc:
+                    _check_ref_record(rec)
+                else:
+                    _check_job_record(rec)
+            except ValueError as exc:
                 raise StoreError(
-                    f"{path} is not a job or ref record of a store dump (missing {exc}); "
-                    f"the {added} job(s) before it were loaded"
+                    f"{path} is not a {table[:-1]} record the store can hold: {exc}; nothing "
+                    "was loaded"
                 ) from exc
-        return added
+            if table == "refs":
+                refs.append((path, rec))
+            else:
+                jobs.append((path, rec, unverified))
+    return StoreDump(directory, meta, tuple(refs), tuple(jobs))

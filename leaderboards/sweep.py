@@ -83,7 +83,9 @@ def job_key(env_id: str, entry: str, budget: str, train_seed: int) -> str:
 
 
 def run_job(spec: JobSpec) -> dict[str, Any]:
-    """Build, evaluate and return one job's rows (runs in a worker)."""
+    """Build, evaluate and return one job's rows (runs in a worker); each episode row carries
+    the actions of its episode (:meth:`~leaderboards.evaluate.Episode.row`), which the store
+    keeps for ``ocp-envs verify``."""
     import gymnasium as gym
 
     import ocp_envs  # noqa: F401

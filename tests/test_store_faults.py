@@ -5,6 +5,7 @@ shared file gives one clear error (or works), and bad arguments fail before any 
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 import shutil
 import signal
@@ -451,3 +452,156 @@ def test_report_of_a_stored_sweep_states_its_budget(copy, tmp_path, monkeypatch)
         "\n- budget: as stored (the store records no sweep budget)\n"
         in (out / "README.md").read_text()
     )
+
+
+# ---- dumps edited by hand, and first tries of the store and report commands --------------------
+def _job_file(dump: Path, entry: str) -> Path:
+    (path,) = [p for p in (dump / "jobs").iterdir() if f"_{entry}_" in p.name]
+    return path
+
+
+def _edit(path: Path, change, rehash: bool = False) -> None:
+    """Rewrite a dump's job file with ``change(record)`` applied (its hash recomputed, as a
+    forger would, when ``rehash``)."""
+    import gzip
+    import json
+
+    from leaderboards.store import content_hash
+
+    rec = json.loads(gzip.decompress(path.read_bytes()))
+    change(rec)
+    if rehash:
+        rec["sha256"] = content_hash(rec)
+    path.write_bytes(gzip.compress(json.dumps(rec, allow_nan=True).encode()))
+
+
+def _claim_optimum(rec: dict) -> None:
+    for e in rec["episodes"]:
+        e["objective"] = e["reference"]
+
+
+def test_a_job_file_edited_to_claim_the_optimum_is_refused_by_its_content_hash(
+    copy, tmp_path, capsys
+):
+    from leaderboards.cli import main
+
+    dump = tmp_path / "dump"
+    ResultsStore(copy).dump(dump)
+    honest = tmp_path / "honest.sqlite"
+    assert main(["store", "load", str(dump), "--db", str(honest)]) == 0
+    victim = _job_file(dump, "random")
+    _edit(victim, _claim_optimum)  # the objectives edited, the hash left as it was
+    capsys.readouterr()
+    db = tmp_path / "loaded.sqlite"
+    assert main(["store", "load", str(dump), "--db", str(db)]) == 2
+    err = capsys.readouterr().err
+    assert f"{victim}: the content hash does not match" in err and "nothing was loaded" in err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert not db.exists()  # checked before the store is opened
+
+    # whoever recomputes the hash gets it loaded: the replay of the stored actions catches it
+    _edit(victim, lambda rec: None, rehash=True)
+    assert main(["store", "load", str(dump), "--db", str(db)]) == 0
+    capsys.readouterr()
+    assert main(["verify", "--db", str(db)]) == 1
+    out = capsys.readouterr().out
+    true = {
+        (e["split"], e["episode_seed"]): e["objective"]
+        for e in ResultsStore(honest).episodes()
+        if e["entry"] == "random"
+    }
+    forged = {
+        (e["split"], e["episode_seed"]): e["objective"]
+        for e in ResultsStore(db).episodes()
+        if e["entry"] == "random"
+    }
+    for (split, seed), j in true.items():
+        line = f"{split} seed {seed}: mismatch (objective stored {forged[(split, seed)]!r}, "
+        assert f"{line}replayed {j!r})" in out
+
+
+def test_a_job_file_without_hash_but_with_actions_is_refused(copy, tmp_path):
+    dump = tmp_path / "dump"
+    ResultsStore(copy).dump(dump)
+    victim = _job_file(dump, "zero")
+    _edit(victim, lambda rec: rec.pop("sha256"))
+    with pytest.raises(StoreError, match="has no content hash but stores actions"):
+        ResultsStore(tmp_path / "x.sqlite").load(dump)
+
+
+@pytest.mark.parametrize("rehash", [True, False], ids=["with-hash", "old-layout"])
+@pytest.mark.parametrize(
+    ("value", "shown", "problem"),
+    [("0.57", "'0.57'", "is not a number"), (math.nan, "nan", "is NaN, where the store requires")],
+    ids=["string", "nan"],
+)
+def test_store_load_names_the_file_the_field_and_the_value(
+    copy, tmp_path, capsys, value, shown, problem, rehash
+):
+    from leaderboards.cli import main
+
+    dump = tmp_path / "dump"
+    ResultsStore(copy).dump(dump)
+    victim = _job_file(dump, "constant")
+
+    def change(rec: dict) -> None:
+        if not rehash:  # a file of the layout before hashes and actions
+            rec.pop("sha256")
+            for e in rec["episodes"]:
+                e.pop("actions")
+        rec["episodes"][0]["objective"] = value
+
+    _edit(victim, change, rehash=rehash)
+    db = tmp_path / "loaded.sqlite"
+    assert main(["store", "load", str(dump), "--db", str(db)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"ocp-envs: error: {victim} is not a job record the store can hold: ")
+    assert f"field 'objective' = {shown} {problem}" in err
+    assert "episode row 0 (split 'nominal', episode seed 1000)" in err
+    assert "Traceback" not in err and "nothing was loaded" in err
+    assert not db.exists()
+
+
+def test_first_tries_of_the_report_and_store_commands_give_one_clear_error(copy, tmp_path, capsys):
+    import importlib.util
+
+    from leaderboards.cli import main
+
+    def refused(argv: list[str], *phrases: str) -> None:
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err
+        assert err.startswith("ocp-envs: error: ") and len(err.strip().splitlines()) == 1, err
+        assert "Traceback" not in err
+        for phrase in phrases:
+            assert phrase in err, err
+
+    rep = ["--report-dir", str(tmp_path / "rep")]
+    empty = tmp_path / "empty.sqlite"
+    empty.touch()
+    refused(["report", "--db", str(empty), *rep], f"{empty} is an empty file, not a results store")
+    refused(["store", "dump", str(tmp_path / "d"), "--db", str(empty)], "is an empty file")
+    assert empty.stat().st_size == 0 and not (tmp_path / "rep").exists()
+    plain = tmp_path / "plain.sqlite"
+    sqlite3.connect(plain).execute("VACUUM")  # an SQLite file without any table
+    before = digest(plain)
+    refused(["report", "--db", str(plain), *rep], f"{plain} is not a results store")
+    assert digest(plain) == before
+
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    refused(["report", "--db", str(copy), "--report-dir", str(afile)], "is a file, not a folder")
+    refused(["report", "--db", str(copy), "--report-dir", str(afile / "sub")], "is a file")
+    if importlib.util.find_spec("psycopg") is None:
+        refused(
+            ["report", "--db", "postgresql://me:secret@localhost/results", *rep],
+            "postgresql driver 'psycopg' is not installed",
+            "pip install 'psycopg[binary]'",
+        )
+        with pytest.raises(StoreError) as err:  # the message hides the password
+            ResultsStore("postgresql://me:secret@localhost/results")
+        assert "secret" not in str(err.value) and "me:***@localhost" in str(err.value)
+    refused(["report", "--db", "foo://x", *rep], "unknown database URL scheme 'foo'")
+    # store load names a folder that is not a dump before it opens --db, then the URL
+    refused(["store", "load", str(tmp_path), "--db", "foo://x"], "is not a store dump")
+    ResultsStore(copy).dump(tmp_path / "dump")
+    refused(["store", "load", str(tmp_path / "dump"), "--db", "foo://x"], "unknown database URL")
