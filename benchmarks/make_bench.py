@@ -40,6 +40,7 @@ BENCHMARKS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("env_step", ()),
     ("vector_env", ()),
     ("harness_overhead", ()),
+    ("policy_worker", ()),
     ("ekf_step", ()),
     ("ocp_solve", ()),
     ("nmpc_step", ()),

@@ -14,6 +14,8 @@
 - ``report``: render the report of a results store without running anything;
 - ``store dump`` / ``store load``: a results store as a folder of per-job files and back, to
   carry a long sweep from one machine to the next (:meth:`leaderboards.store.ResultsStore.dump`);
+- ``verify``: replay the stored actions of a store's episodes and check the stored objectives and
+  violations (:mod:`leaderboards.verify`);
 - ``leaderboard``: run the sweep of :mod:`leaderboards.sweep`, score every entry, write the
   report.
 """
@@ -52,7 +54,7 @@ def _cmd_list(args: argparse.Namespace) -> int:
 
 def parse_env_args(pairs: Sequence[str] | None) -> dict:
     """``["n_steps=100", "p1=1.2"]`` -> ``{"n_steps": 100, "p1": 1.2}`` (values read as JSON
-    where they parse, else kept as strings)."""
+    where they parse, else kept as strings; a name given twice is refused)."""
     import json
 
     out = {}
@@ -60,6 +62,8 @@ def parse_env_args(pairs: Sequence[str] | None) -> dict:
         key, sep, value = pair.partition("=")
         if not sep or not key.isidentifier():
             raise ValueError(f"--arg {pair!r} must look like name=value (e.g. n_steps=100)")
+        if key in out:
+            raise ValueError(f"--arg {key} is given twice ({key}={out[key]!r} and {pair!r})")
         try:
             out[key] = json.loads(value)
         except ValueError:
@@ -74,16 +78,23 @@ SOLVE_EXIT_CODES = {"certified": 0, "not certified": 1, "infeasible": 3, "limit"
 def _cmd_solve(args: argparse.Namespace) -> int:
     import gymnasium as gym
 
-    from baselines.certified import cache_dir, solve_limited
+    from baselines.certified import DEFAULT_TIME_LIMIT, cache_dir, solve_limited
     from baselines.ocp import SOLVERS
     from ocp_envs.registry import get_info
 
     kwargs = parse_env_args(args.arg)
     get_info(args.env_id)
+    if "render_mode" in kwargs:
+        raise ValueError(
+            f"--arg render_mode={kwargs['render_mode']} : solve renders nothing (the optimum is "
+            "computed, not shown); drop it"
+        )
     if args.solver not in SOLVERS:
         raise ValueError(
             f"--solver {args.solver!r} is not supported; allowed: {', '.join(SOLVERS)}"
         )
+    if args.time_limit is None:
+        args.time_limit = DEFAULT_TIME_LIMIT
     if not args.time_limit > 0:
         raise ValueError(f"--time-limit {args.time_limit:g} must be > 0 seconds")
     if args.max_iter is not None and args.max_iter < 1:
@@ -326,41 +337,74 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
     return 0
 
 
+def _keep_partial(name: str, rows: list) -> str:
+    """The finished rows of a failed evaluation in ``<name>-partial.json`` of the current folder
+    (the name made a plain file name; an existing file is never overwritten: -1, -2, ...)."""
+    import json
+    import os
+
+    from leaderboards.submit import safe_file_name
+
+    base = safe_file_name(name)
+    for k in range(1000):
+        path = f"{base}-partial{'' if k == 0 else f'-{k}'}.json"
+        try:
+            fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+        except FileExistsError:
+            continue
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            json.dump(rows, fh, indent=1)
+        return path
+    raise RuntimeError(f"1000 partial files of {base!r} exist already: remove some")
+
+
+EVALUATE_STEP_TIME_LIMIT = 60.0
+"""``ocp-envs evaluate``'s default seconds per action (a policy that hangs is stopped there)."""
+
+
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     import json
 
-    from leaderboards.submit import PolicyError, evaluate_policy, load_factory, load_sb3
+    from leaderboards.sandbox import PolicySource, cwd_path
+    from leaderboards.submit import UNTRUSTED_ZIP, EvaluationError, evaluate_policy
 
-    if (args.policy is None) == (args.sb3 is None):
-        raise ValueError("give exactly one of --policy module:factory and --sb3 model.zip")
-    if args.algo is not None and args.sb3 is None:
-        raise ValueError("--algo goes with --sb3")
-    kwargs: dict = {}
+    given = [f for f in ("policy", "sb3", "model") if getattr(args, f) is not None]
+    if len(given) != 1:
+        raise ValueError(
+            "give exactly one of --policy module:factory, --model EXPORT (weights only) and "
+            "--sb3 model.zip (with --trust-model)"
+            + (f"; got {', '.join('--' + g for g in given)}" if given else "")
+        )
+    if args.algo is not None and args.policy is not None:
+        raise ValueError("--algo goes with --sb3 or --model")
+    if args.trust_model and args.sb3 is None:
+        raise ValueError("--trust-model goes with --sb3 (a --model export needs no trust)")
+    if args.sb3 is not None and not args.trust_model:
+        raise ValueError(f"--sb3 {args.sb3!r} {UNTRUSTED_ZIP}")
+    limit = args.step_time_limit
+    if limit is not None and not limit > 0:  # NaN too
+        raise ValueError(f"--step-time-limit {limit} must be > 0 seconds")
     if args.policy is not None:
-        factory, prov = load_factory(args.policy)
-        kwargs["make_policy"] = factory
-        policy = None
+        source = PolicySource("factory", args.policy, path=cwd_path())
+    elif args.sb3 is not None:
+        source = PolicySource("sb3", args.sb3, args.algo, trust=True)
     else:
-        policy, prov = load_sb3(args.sb3, args.algo)
+        source = PolicySource("safe", args.model, args.algo)
     try:
         ev = evaluate_policy(
-            policy,
+            source,
             args.env,
             split=args.split,
             episodes=args.episodes,
             name=args.name,
-            step_time_limit=args.step_time_limit,
+            step_time_limit=EVALUATE_STEP_TIME_LIMIT if limit is None else limit,
             store=args.db,
             notes=args.notes or "",
-            provenance=prov,
-            **kwargs,
         )
-    except PolicyError as exc:
+    except EvaluationError as exc:
         done = exc.evaluation.rows if exc.evaluation is not None else []
         if done:
-            path = f"{args.name}-partial.json"
-            with open(path, "w", encoding="utf-8") as fh:
-                json.dump(done, fh, indent=1)
+            path = _keep_partial(args.name, done)
             print(f"ocp-envs: {len(done)} finished episodes kept in {path}", file=sys.stderr)
         raise RuntimeError(str(exc)) from exc
     if args.json:
@@ -392,7 +436,13 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
     if "://" not in args.db and not Path(args.db).is_file():
         raise ValueError(f"--db {args.db!r}: no such results file")
-    store = ResultsStore(args.db)
+    out = Path(args.report_dir)
+    above = next((d for d in (out, *out.parents) if d.exists()), None)
+    if above is not None and not above.is_dir():
+        raise ValueError(
+            f"--report-dir {args.report_dir!r}: {str(above)!r} is a file, not a folder"
+        )
+    store = ResultsStore(args.db, create=False)  # refuses a file that is not a results store
     command = "ocp-envs " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     note = args.budget_note
     if note is None:  # the stored sweep's budget, as `leaderboard` writes it
@@ -488,16 +538,19 @@ def _cmd_store(args: argparse.Namespace) -> int:
     if args.action == "dump":
         if "://" not in args.db and not Path(args.db).is_file():
             raise ValueError(f"--db {args.db!r}: no such results file")
-        store = ResultsStore(args.db)
+        store = ResultsStore(args.db, create=False)
         try:
             n = store.dump(args.folder)
         finally:
             store.close()
         print(f"{args.folder}: {n['written']} job file(s) written, {n['kept']} already there")
     else:
+        from leaderboards.store import read_dump
+
+        dump = read_dump(args.folder)  # every file checked before --db is opened or created
         store = ResultsStore(args.db)
         try:
-            added = store.load(args.folder)
+            added = store.load(dump)
             total = len(store.done_jobs())
         finally:
             store.close()
@@ -505,8 +558,34 @@ def _cmd_store(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from leaderboards.store import ResultsStore
+    from leaderboards.verify import MISMATCH, summary_line, verify_store
+
+    if "://" not in args.db and not Path(args.db).is_file():
+        raise ValueError(f"--db {args.db!r}: no such results file")
+    if not 0.0 < args.rtol < 1.0:
+        raise ValueError(f"--rtol {args.rtol!r} must be in (0, 1)")
+    store = ResultsStore(args.db, create=False)
+    try:
+        verdicts = verify_store(store, args.job, rtol=args.rtol, log=print)
+    finally:
+        store.close()
+    print(summary_line(verdicts))
+    return 1 if any(v.verdict == MISMATCH for v in verdicts) else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        own = version("ocp-envs")
+    except PackageNotFoundError:  # a checkout that is not installed
+        own = "not installed"
     parser = argparse.ArgumentParser(prog="ocp-envs", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"ocp-envs {own}")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("list", help="print every registered env")
     p.set_defaults(func=_cmd_list)
@@ -531,9 +610,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--time-limit",
         type=float,
-        default=120.0,
         metavar="SECONDS",
-        help="wall-clock limit of the whole solve, checks included (default 120)",
+        help="wall-clock limit of the whole solve, checks included (default: "
+        "baselines.certified.DEFAULT_TIME_LIMIT, the Python API's; inf: no limit)",
     )
     p.add_argument(
         "--max-iter",
@@ -648,9 +727,29 @@ def build_parser() -> argparse.ArgumentParser:
         "the rows go into a results store as an entry of kind 'submitted'.",
     )
     p.add_argument("--env", required=True, help="env id, e.g. ocp_envs/HydraulicRigSine-v0")
-    p.add_argument("--policy", help="module:factory or file.py:factory, factory(env) -> policy")
-    p.add_argument("--sb3", help="a stable-baselines3 model zip")
-    p.add_argument("--algo", help="ppo, sac or td3 (with --sb3; default: from the zip)")
+    p.add_argument(
+        "--policy",
+        help="module:factory or file.py:factory, factory(env) -> policy (the current folder is "
+        "searched first); built and run in a worker process",
+    )
+    p.add_argument(
+        "--model",
+        metavar="EXPORT",
+        help="a weights-only model (baselines.rl.safe_model.export_safe: JSON and tensors, "
+        "nothing executable)",
+    )
+    p.add_argument(
+        "--sb3",
+        help="a stable-baselines3 model zip or `ocp-envs train` run: pickled, so only with "
+        "--trust-model",
+    )
+    p.add_argument(
+        "--trust-model",
+        action="store_true",
+        help="load the --sb3 zip although unpickling it runs code from the file (only for a "
+        "file you made or trust; docs/submitting.md)",
+    )
+    p.add_argument("--algo", help="ppo, sac or td3 (with --sb3 or --model; default: its own)")
     p.add_argument("--name", required=True, help="the entry's name in the rows and the report")
     p.add_argument("--notes", help="free text kept with the provenance")
     p.add_argument("--db", help="results store (file or SQLAlchemy URL) to write the rows into")
@@ -660,7 +759,13 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         help="evaluation episodes (seeds 1000..; default: those of the --db sweep, else 10)",
     )
-    p.add_argument("--step-time-limit", type=float, metavar="SECONDS", help="per action")
+    p.add_argument(
+        "--step-time-limit",
+        type=float,
+        metavar="SECONDS",
+        help=f"per action or reset (default {EVALUATE_STEP_TIME_LIMIT:g}): past it the policy's "
+        "worker process is stopped and the evaluation fails at that step",
+    )
     p.add_argument("--json", action="store_true", help="print rows and scores as JSON")
     p.set_defaults(func=_cmd_evaluate)
     p = sub.add_parser("report", help="render the report of a results store")
@@ -679,6 +784,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("folder", help="the dump's folder (dump: created if needed)")
     p.add_argument("--db", required=True, help="results file or SQLAlchemy URL")
     p.set_defaults(func=_cmd_store)
+    p = sub.add_parser(
+        "verify",
+        help="replay the stored actions of a results store's episodes and check their values",
+        description="Replay each stored episode's actions on its env from its seed and compare "
+        "the objective, largest and integrated violation with the stored row; the verdicts go "
+        "into the store for the report (leaderboards/verify.py).",
+        epilog="exit status: 0 every replayable row verified, 1 a row differs from its replay, "
+        "2 bad arguments",
+    )
+    p.add_argument("--db", required=True, help="results file or SQLAlchemy URL")
+    p.add_argument("--job", action="append", metavar="KEY", help="only this job key (repeatable)")
+    p.add_argument(
+        "--rtol", type=float, default=1e-9, help="relative tolerance of the comparison (1e-9)"
+    )
+    p.set_defaults(func=_cmd_verify)
     p = sub.add_parser("leaderboard", help="run the sweep, score every entry, write the report")
     p.add_argument(
         "--budget",

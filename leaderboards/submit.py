@@ -24,6 +24,8 @@ import hashlib
 import inspect
 import json
 import math
+import numbers
+import re
 import sys
 import time
 from collections.abc import Callable, Mapping
@@ -37,23 +39,53 @@ import numpy as np
 import ocp_envs  # noqa: F401  (registers the envs)
 from leaderboards.evaluate import EVAL_SEEDS, eval_seeds, run_episode
 from leaderboards.metrics import Score, scores
+from leaderboards.sandbox import (
+    Adapter,
+    PolicyFailure,
+    PolicySource,
+    PolicyWorker,
+    ThreadRunner,
+    as_action,
+    as_failure,
+)
 from leaderboards.store import ResultsStore, machine
 from leaderboards.sweep import job_key
 from ocp_envs.provenance import git_revision, utc_now, versions
 
-__all__ = ["SPLITS", "Evaluation", "PolicyError", "evaluate_policy", "provenance_of"]
+__all__ = [
+    "SPLITS",
+    "Evaluation",
+    "EvaluationError",
+    "PolicyError",
+    "PolicySource",
+    "StoreConflict",
+    "evaluate_policy",
+    "load_model",
+    "provenance_of",
+    "safe_file_name",
+]
 
 SPLITS = ("nominal", "robust", "both")
 SUBMITTED = "submitted"
 """The kind (and the budget column) of a submitted entry's rows."""
 
 
-class PolicyError(RuntimeError):
-    """The policy failed at a step; ``evaluation`` holds the episodes finished before."""
+class EvaluationError(RuntimeError):
+    """An evaluation that could not finish; ``evaluation`` holds the episodes finished before."""
 
     def __init__(self, message: str, evaluation: Evaluation | None = None):
         super().__init__(message)
         self.evaluation = evaluation
+
+
+class PolicyError(EvaluationError):
+    """The policy failed, hung or exited at a step (the message names the env, the episode seed
+    and the step); ``evaluation`` holds the episodes finished before."""
+
+
+class StoreConflict(EvaluationError):
+    """Another evaluation wrote the same entry into the store first: this one's rows are in
+    ``evaluation`` and were not written."""
 
 
 @dataclass
@@ -101,77 +133,56 @@ class Evaluation:
 
 # ---- policies ---------------------------------------------------------------------------------
 class _Checked:
-    """A user's policy in the leaderboard's interface, every action checked."""
+    """A user's policy in the leaderboard's interface, every action checked.
+
+    ``runner`` is what calls the policy: an :class:`~leaderboards.sandbox.Adapter` in this
+    process, a :class:`~leaderboards.sandbox.ThreadRunner` (a step time limit in this process)
+    or a :class:`~leaderboards.sandbox.PolicyWorker` (a worker process); each failure of it is
+    raised as a :class:`PolicyError` naming the entry, the env, the episode seed and the step."""
 
     def __init__(
         self,
-        policy: Any,
+        runner: Adapter | ThreadRunner | PolicyWorker,
         name: str,
         env: gym.Env,
         env_id: str,
         step_time_limit: float | None,
     ):
-        if hasattr(policy, "predict") and callable(policy.predict):
-            self._act = self._sb3
-        elif callable(policy):
-            self._act = self._callable
-        else:
-            raise ValueError(
-                f"policy {policy!r} has no predict(obs, state, episode_start, deterministic) and "
-                "is not a callable obs -> action"
-            )
-        self.policy, self.name, self.env_id = policy, name, env_id
+        self.runner, self.name, self.env_id = runner, name, env_id
         space = env.action_space
         self._shape, self._low, self._high = space.shape, space.low, space.high
         self._limit = step_time_limit
         self._seed: int | None = None
         self._k = 0
-        self._start = True
-        self._state: Any = None
-
-    def _sb3(self, obs: np.ndarray) -> Any:
-        action, self._state = self.policy.predict(
-            obs, state=self._state, episode_start=np.array([self._start]), deterministic=True
-        )
-        return action
-
-    def _callable(self, obs: np.ndarray) -> Any:
-        return self.policy(obs)
 
     def _where(self) -> str:
         return f"{self.name!r} on {self.env_id}, episode seed {self._seed}, step {self._k}"
 
     def reset(self, seed: int | None = None) -> None:
-        self._seed, self._k, self._start, self._state = seed, 0, True, None
-        reset = getattr(self.policy, "reset", None)
-        if callable(reset):
-            try:
-                n_args = len(inspect.signature(reset).parameters)
-            except (TypeError, ValueError):
-                n_args = 1
-            try:
-                reset(seed) if n_args else reset()
-            except Exception as exc:
-                raise PolicyError(f"{self._where()}: reset({seed}) raised {exc!r}") from exc
+        self._seed, self._k = seed, 0
+        try:
+            self.runner.reset(seed)
+        except PolicyFailure as exc:
+            raise PolicyError(f"{self._where()}: {exc}") from exc
+        except BaseException as exc:  # (sys.exit in a policy is reported)
+            raise PolicyError(f"{self._where()}: reset({seed}) raised {exc!r}") from exc
 
     def predict(self, obs: np.ndarray, state: Any = None, **_: Any) -> tuple[np.ndarray, Any]:
         t0 = time.perf_counter()
         try:
-            raw = self._act(obs)
-        except PolicyError:
-            raise
-        except Exception as exc:
-            raise PolicyError(f"{self._where()}: the policy raised {exc!r}") from exc
-        seconds = time.perf_counter() - t0
+            raw = self.runner.act(obs)
+            seconds = time.perf_counter() - t0
+            a = as_action(raw)
+        except PolicyFailure as exc:
+            raise PolicyError(f"{self._where()}: {exc}") from exc
+        except BaseException as exc:  # (sys.exit in a policy is reported)
+            msg = str(as_failure(exc, "for an action"))
+            raise PolicyError(f"{self._where()}: {msg}") from exc
         if self._limit is not None and seconds > self._limit:
             raise PolicyError(
                 f"{self._where()}: the policy took {seconds:.3g} s for one action, more than "
                 f"the step time limit of {self._limit:g} s"
             )
-        try:
-            a = np.asarray(raw, dtype=float)
-        except (TypeError, ValueError):
-            raise PolicyError(f"{self._where()}: action {raw!r} is not numeric") from None
         if a.shape != self._shape:
             if a.size == int(np.prod(self._shape)) and (a.ndim == 0 or a.squeeze().ndim <= 1):
                 a = a.reshape(self._shape)  # a number, or (1, n) from a vectorised predict
@@ -183,7 +194,6 @@ class _Checked:
         if not np.all(np.isfinite(a)):
             raise PolicyError(f"{self._where()}: action {a.tolist()} is not finite")
         self._k += 1
-        self._start = False
         return a, state
 
 
@@ -217,6 +227,10 @@ def provenance_of(policy: Any, source: str | Path | None = None) -> dict[str, An
 
 
 # ---- the evaluation ---------------------------------------------------------------------------
+NAME_MAX = 100
+"""Characters an entry's name may have (it is a column of the report's tables)."""
+
+
 def _check(
     env_id: str, split: str, episodes: int | None, name: str, step_time_limit: float | None
 ) -> None:
@@ -226,15 +240,38 @@ def _check(
     if split not in SPLITS:
         raise ValueError(f"split = {split!r} must be one of {', '.join(SPLITS)}")
     if episodes is not None and (
-        isinstance(episodes, bool) or not isinstance(episodes, int) or not 1 <= episodes <= 1000
+        isinstance(episodes, bool | np.bool_)
+        or not isinstance(episodes, numbers.Integral)
+        or not 1 <= episodes <= 1000
     ):
         raise ValueError(f"episodes = {episodes!r} must be an integer in [1, 1000]")
-    if not isinstance(name, str) or not name.strip() or "|" in name:
-        raise ValueError(f"name = {name!r} must be a non-empty string without '|'")
-    if step_time_limit is not None and not (
-        isinstance(step_time_limit, int | float) and step_time_limit > 0
+    if (
+        not isinstance(name, str)
+        or not name.strip()
+        or "|" in name
+        or not name.isprintable()
+        or len(name) > NAME_MAX
     ):
-        raise ValueError(f"step_time_limit = {step_time_limit!r} must be a number of seconds > 0")
+        raise ValueError(
+            f"name = {name!r} must be a non-empty string of at most {NAME_MAX} printable "
+            "characters, without '|' or a line break"
+        )
+    if step_time_limit is not None and (
+        isinstance(step_time_limit, bool | np.bool_)
+        or not isinstance(step_time_limit, numbers.Real)
+        or not 0 < step_time_limit < math.inf
+    ):
+        raise ValueError(
+            f"step_time_limit = {step_time_limit!r} must be a number of seconds > 0 (or None: "
+            "no limit)"
+        )
+
+
+def safe_file_name(name: str) -> str:
+    """``name`` as one file name in the current folder: every character but letters, digits,
+    ``.``, ``-`` and ``_`` becomes ``_`` (no folder, no absolute path, no hidden file)."""
+    out = re.sub(r"[^A-Za-z0-9._-]", "_", name).lstrip(".") or "_"
+    return out[:NAME_MAX]
 
 
 def _row(
@@ -270,6 +307,30 @@ def _job(env_id: str, name: str, kind: str, config: Mapping[str, Any], started: 
     }
 
 
+def _runner(
+    policy: Any,
+    make_policy: Callable[[gym.Env], Any] | None,
+    env: gym.Env,
+    env_id: str,
+    kwargs: dict[str, Any],
+    step_time_limit: float | None,
+) -> Adapter | ThreadRunner | PolicyWorker:
+    """What calls the policy on ``env``: a worker process for a :class:`PolicySource`, else the
+    object itself (in a worker thread when there is a step time limit)."""
+    if isinstance(policy, PolicySource):
+        try:
+            return PolicyWorker(policy, env_id, kwargs, step_time_limit)
+        except PolicyFailure as exc:
+            raise PolicyError(f"{policy.target!r} on {env_id}: {exc}") from exc
+    if make_policy is not None:
+        try:
+            policy = make_policy(env)
+        except (Exception, SystemExit, KeyboardInterrupt) as exc:
+            raise ValueError(f"make_policy raised {as_failure(exc, 'for the env')}") from exc
+    adapter = Adapter(policy)
+    return ThreadRunner(adapter, step_time_limit) if step_time_limit is not None else adapter
+
+
 def evaluate_policy(
     policy: Any,
     env_id: str,
@@ -287,33 +348,50 @@ def evaluate_policy(
 
     Args:
         policy: an object with SB3's ``predict``, or a callable ``obs -> action`` (ignored when
-            ``make_policy`` is given).
+            ``make_policy`` is given), run in this process; or a ``"module:factory"`` /
+            ``"file.py:factory"`` string or a :class:`~leaderboards.sandbox.PolicySource`, built
+            and run in a worker process that is stopped if it hangs, exits or crashes
+            (:mod:`leaderboards.sandbox`).
         env_id: a registered env id of a leaderboard suite, e.g. ``"ocp_envs/BatchReactor-v0"``.
         split: ``"nominal"`` (the suite's env arguments), ``"robust"`` (perturbed parameters;
             each episode's reference is the optimum of its own perturbed plant) or ``"both"``.
         episodes: the first ``episodes`` of the leaderboard's evaluation seeds (1000, 1001, ...);
             ``None``: the evaluation seeds of the sweep in ``store`` (so that every episode has
             its random floor there), else the leaderboard's 10.
-        name: the entry's name in the rows and the report.
-        step_time_limit: seconds one action may take (``None``: no limit).
+        name: the entry's name in the rows and the report (printable, at most 100 characters,
+            no ``|``).
+        step_time_limit: seconds one action (or ``reset``) may take (``None``: no limit). A
+            policy in this process then runs in a worker thread and the evaluation stops at the
+            deadline; a worker process is killed there.
         store: a results store (or its path / URL) to write the rows into, as one job of kind
             ``"submitted"``; the random floor's rows are added when the store has none for the
             env. ``None``: nothing is written.
         notes: free text kept with the rows' provenance.
-        provenance: extra provenance fields (``ocp-envs evaluate`` passes the policy file's hash).
+        provenance: extra provenance fields (``ocp-envs evaluate`` passes the model's hash).
         make_policy: ``env -> policy``, to build the policy for the env being evaluated.
 
     Returns:
         the :class:`Evaluation`: rows, references, floors and the scores per split.
 
     Raises:
-        ValueError: bad arguments, naming the value and the allowed range.
-        PolicyError: the policy failed (the finished episodes are in its ``evaluation``).
+        ValueError: bad arguments, naming the value and the allowed range; a policy that cannot
+            be built (import error, factory raised).
+        PolicyError: the policy failed, hung or exited (the finished episodes are in its
+            ``evaluation``).
+        StoreConflict: another evaluation wrote the same entry into ``store`` first (this one's
+            rows are in its ``evaluation``).
     """
     from baselines.policies import RandomPolicy
+    from leaderboards.sandbox import cwd_path
     from leaderboards.suites import suite_for
 
     _check(env_id, split, episodes, name, step_time_limit)
+    if isinstance(policy, str):
+        policy = PolicySource("factory", policy, path=cwd_path())
+    if episodes is not None:
+        episodes = int(episodes)
+    if step_time_limit is not None:
+        step_time_limit = float(step_time_limit)
     suite = suite_for(env_id)
     if name in suite.entry_map() or name in ("random", "constant", "zero"):
         raise ValueError(
@@ -344,7 +422,8 @@ def evaluate_policy(
 
     started = utc_now()
     prov = {**(provenance or {}), "name": name, "notes": notes}
-    if make_policy is None and "sha256" not in prov:
+    in_process = not isinstance(policy, PolicySource)
+    if in_process and make_policy is None and "sha256" not in prov:
         prov = {**provenance_of(policy), **prov}
     out = Evaluation(name, env_id, provenance=prov)
     for split_name, kwargs in splits:
@@ -353,9 +432,16 @@ def evaluate_policy(
         out.reference_summary[split_name] = summary
     for split_name, kwargs in splits:
         env = gym.make(env_id, **kwargs)
+        runner = None
         try:
-            user = make_policy(env) if make_policy is not None else policy
-            checked = _Checked(user, name, env, env_id, step_time_limit)
+            try:
+                runner = _runner(policy, make_policy, env, env_id, kwargs, step_time_limit)
+            except EvaluationError as exc:
+                exc.evaluation = out
+                raise
+            if isinstance(runner, PolicyWorker):
+                out.provenance = prov = {**runner.provenance, **prov}
+            checked = _Checked(runner, name, env, env_id, step_time_limit)
             floor = RandomPolicy(env.action_space, seed=0)
             for seed in seeds:
                 try:
@@ -368,6 +454,8 @@ def evaluate_policy(
                 fl = run_episode(env, floor, seed)
                 out.floor_rows.append(_row(env_id, "random", split_name, fl, ref, "floor"))
         finally:
+            if runner is not None and hasattr(runner, "close"):
+                runner.close()
             env.close()
 
     job = _job(env_id, name, SUBMITTED, {"provenance": prov, "env_kwargs": nominal_kwargs}, started)
@@ -376,7 +464,12 @@ def evaluate_policy(
     scored = scores(out.rows + out.floor_rows, [job, floor_job], scale)
     out.scores = {s.split: s for s in scored if s.entry == name}
     if store is not None:
-        store.write_job(job, out.rows)
+        if not store.write_job(job, out.rows):
+            raise StoreConflict(
+                f"{store.where}: another evaluation wrote entry {name!r} on {env_id} while this "
+                "one ran; this one's rows were not written (choose another name)",
+                out,
+            )
         has_floor = any(j["env_id"] == env_id and j["entry"] == "random" for j in store.jobs())
         if not has_floor:
             store.write_job(floor_job, out.floor_rows)
@@ -397,80 +490,134 @@ def evaluate_policy(
     return out
 
 
-def load_factory(spec: str) -> tuple[Callable[[gym.Env], Any], dict[str, Any]]:
-    """``module:factory`` (or ``path/to/file.py:factory``) -> (the factory, its provenance)."""
-    import importlib
-    import importlib.util
-
-    if ":" not in spec:
-        raise ValueError(f"--policy {spec!r} must be module:factory or path/to/file.py:factory")
-    mod_name, attr = spec.rsplit(":", 1)
-    if mod_name.endswith(".py"):
-        path = Path(mod_name)
-        if not path.is_file():
-            raise ValueError(f"--policy {spec!r}: no file {path}")
-        module_spec = importlib.util.spec_from_file_location(path.stem, path)
-        if module_spec is None or module_spec.loader is None:
-            raise ValueError(f"--policy {spec!r}: cannot import {path}")
-        module = importlib.util.module_from_spec(module_spec)
-        module_spec.loader.exec_module(module)
-    else:
-        try:
-            module = importlib.import_module(mod_name)
-        except ImportError as exc:
-            raise ValueError(f"--policy {spec!r}: cannot import {mod_name!r} ({exc})") from exc
-    factory = getattr(module, attr, None)
-    if not callable(factory):
-        raise ValueError(f"--policy {spec!r}: {mod_name} has no callable {attr!r}")
-    prov: dict[str, Any] = {"policy": spec, **_file_provenance(getattr(module, "__file__", None))}
+def module_provenance(module: Any) -> dict[str, Any]:
+    """``{"file", "sha256", "version"}`` of an imported module (those it has)."""
+    prov: dict[str, Any] = dict(_file_provenance(getattr(module, "__file__", None)))
     version = getattr(module, "__version__", None)
     if version is not None:
         prov["version"] = str(version)
-    return factory, prov
+    return prov
 
 
-def load_sb3(path: str | Path, algo: str | None) -> tuple[Any, dict[str, Any]]:
-    """An SB3 model zip (trained on the raw env, or a run of ``ocp-envs train``) -> (policy,
-    provenance). ``algo``: ppo, sac or td3 (default: read from the zip's own data)."""
+MODEL_KINDS = ("sb3", "safe")
+"""``load_model``'s kinds: a pickled SB3 zip or training run (``--sb3``, needs
+``--trust-model``), a weights-only export (``--model``, :mod:`baselines.rl.safe_model`)."""
+
+UNTRUSTED_ZIP = (
+    "is a pickled stable-baselines3 model: loading it runs code stored in the file, with your "
+    "rights (SB3 unpickles parts of the zip). Pass --trust-model only for a file you made or "
+    "trust; for anyone else's, export its weights with baselines.rl.safe_model.export_safe and "
+    "evaluate that with --model, which loads weights only"
+)
+
+
+def _zip_algo(path: Path) -> str:
+    """The algorithm an SB3 zip was saved by, from its JSON ``data`` entry (nothing unpickled)."""
     import zipfile
 
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"--sb3 {str(path)!r}: no such model file")
-    if (path.parent / "config.json").is_file():
+    from baselines.rl.training import ALGO_CLASSES
+
+    try:
+        with zipfile.ZipFile(path) as zf:
+            data = json.loads(zf.read("data"))
+    except (KeyError, ValueError, OSError, zipfile.BadZipFile) as exc:
+        raise ValueError(f"--sb3 {str(path)!r} is not an SB3 model zip ({exc})") from exc
+    if not isinstance(data, dict):
+        raise ValueError(f"--sb3 {str(path)!r} is not an SB3 model zip (its data is not a dict)")
+    policy_class = data.get("policy_class", {})
+    cls_name = str(policy_class.get("__module__", "")) if isinstance(policy_class, dict) else ""
+    guesses = [a for a in ALGO_CLASSES if f".{a}." in cls_name.lower()]
+    # PPO's policy class is the shared ActorCriticPolicy: tell it by its own settings
+    marks = {"ppo": "clip_range", "td3": "policy_delay", "sac": "target_entropy"}
+    guesses = guesses or [a for a, key in marks.items() if key in data]
+    if len(guesses) != 1:
+        raise ValueError(
+            f"--sb3 {str(path)!r}: give --algo ({', '.join(ALGO_CLASSES)}); the zip does not say"
+        )
+    return guesses[0]
+
+
+def load_model(
+    kind: str, target: str | Path, algo: str | None, trust: bool, env: gym.Env
+) -> tuple[Any, dict[str, Any]]:
+    """A trained model for ``env`` -> (policy, provenance); its spaces must be ``env``'s.
+
+    ``kind`` ``"sb3"``: an SB3 model zip trained on the raw env, or a run of ``ocp-envs train``
+    (a folder or its zip, with ``config.json``); unpickled, so refused unless ``trust``.
+    ``"safe"``: a weights-only export (:func:`baselines.rl.safe_model.load_safe`: JSON and
+    tensors, nothing executable). ``algo``: ppo, sac or td3 (default: the model's own).
+
+    Raises:
+        ValueError: no such file, an untrusted zip, a file that is not such a model, another
+            algorithm than ``algo``, spaces other than the env's.
+    """
+    from baselines.rl.training import ALGO_CLASSES
+
+    path = Path(target)
+    if kind not in MODEL_KINDS:
+        raise ValueError(f"model kind {kind!r} must be one of {', '.join(MODEL_KINDS)}")
+    if algo is not None and algo not in ALGO_CLASSES:
+        raise ValueError(f"--algo {algo!r} must be one of {', '.join(ALGO_CLASSES)}")
+    flag = "--sb3" if kind == "sb3" else "--model"
+    if not path.exists():
+        raise ValueError(f"{flag} {str(path)!r}: no such model file or folder")
+    if kind == "safe":
+        from baselines.rl.safe_model import load_safe
+
+        policy = load_safe(path, env)
+        if algo is not None and policy.algo != algo:
+            raise ValueError(
+                f"--model {str(path)!r} holds a {policy.algo} policy, not --algo {algo}"
+            )
+        return policy, {
+            "model": str(path),
+            "sha256": policy.json_sha256,
+            "weights_sha256": policy.weights_sha256,
+            "algo": policy.algo,
+            "loaded": "weights only",
+        }
+    if not trust:
+        raise ValueError(f"--sb3 {str(path)!r} {UNTRUSTED_ZIP}")
+    from baselines.rl.safe_model import check_spaces, policy_spaces
+
+    run_dir = path if path.is_dir() else path.parent
+    if (run_dir / "config.json").is_file():
         from baselines.rl.policy import RLPolicy
 
-        policy: Any = RLPolicy(path)
-        algo = policy.config.get("algo", algo)
+        try:
+            policy: Any = RLPolicy(path)
+        except (OSError, ValueError, KeyError) as exc:
+            raise ValueError(f"--sb3 {str(path)!r}: not a loadable training run ({exc})") from exc
+        run_env = policy.config.get("env_id")
+        if run_env is not None and env.spec is not None and run_env != env.spec.id:
+            raise ValueError(f"--sb3 {str(path)!r} was trained on {run_env}, not on {env.spec.id}")
+        found = policy.config.get("algo")
+        if algo is not None and found != algo:
+            raise ValueError(f"--sb3 {str(path)!r} is a {found} run, not --algo {algo}")
+        algo = found
+        check_spaces(*policy_spaces(policy), env)
+        model_file = next(iter(sorted(run_dir.glob("*.zip"))), None) if path.is_dir() else path
     else:
-        from baselines.rl.training import ALGO_CLASSES
-
-        if algo is None:
-            try:
-                with zipfile.ZipFile(path) as zf:
-                    data = json.loads(zf.read("data"))
-                cls_name = str(data.get("policy_class", {}).get("__module__", ""))
-            except (KeyError, ValueError, zipfile.BadZipFile) as exc:
-                raise ValueError(f"--sb3 {str(path)!r} is not an SB3 model zip ({exc})") from exc
-            guesses = [a for a in ALGO_CLASSES if f".{a}." in cls_name.lower()]
-            # PPO's policy class is the shared ActorCriticPolicy: tell it by its own settings
-            marks = {"ppo": "clip_range", "td3": "policy_delay", "sac": "target_entropy"}
-            guesses = guesses or [a for a, key in marks.items() if key in data]
-            algo = guesses[0] if len(guesses) == 1 else None
-            if algo is None:
-                raise ValueError(
-                    f"--sb3 {str(path)!r}: give --algo ({', '.join(ALGO_CLASSES)}); the zip does "
-                    "not say"
-                )
-        if algo not in ALGO_CLASSES:
-            raise ValueError(f"--algo {algo!r} must be one of {', '.join(ALGO_CLASSES)}")
-        policy = ALGO_CLASSES[algo].load(path, device="cpu")
+        found = _zip_algo(path)
+        if algo is not None and algo != found:
+            raise ValueError(f"--sb3 {str(path)!r} was saved by {found}, not by --algo {algo}")
+        algo = found
+        try:
+            policy = ALGO_CLASSES[algo].load(path, device="cpu")
+        except Exception as exc:  # a truncated or foreign zip fails in many ways inside SB3
+            raise ValueError(
+                f"--sb3 {str(path)!r}: cannot be loaded as a {algo} model "
+                f"({type(exc).__name__}: {exc})"
+            ) from exc
+        check_spaces(policy.observation_space, policy.action_space, env)
+        model_file = path
     import stable_baselines3
 
     prov = {
         "sb3_model": str(path),
-        "sha256": _file_provenance(path)["sha256"],
+        **({"sha256": _file_provenance(model_file)["sha256"]} if model_file else {}),
         "algo": algo,
         "version": f"stable-baselines3 {stable_baselines3.__version__}",
+        "loaded": "unpickled (--trust-model)",
     }
     return policy, prov

@@ -13,10 +13,12 @@ expected outcome.
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -350,3 +352,237 @@ def test_hostile_input_gets_a_clear_error_or_is_accepted_by_design(env_id, case)
 def test_the_table_covers_every_env_with_many_cases():
     per_env = {env_id: sum(1 for e, _ in CASES if e == env_id) for env_id in env_ids()}
     assert all(n >= 45 for n in per_env.values()), per_env
+
+
+# ---- the tools: evaluate, solve, the command line ---------------------------------------------
+# Each case runs ``ocp-envs ...`` (``leaderboards.cli.main``, in this process; a policy runs in
+# its worker process) in a folder holding the policy files below. "error": a non-zero exit and
+# one line on stderr naming ``needle``, no traceback; "accepted": exit 0 (and ``check``). A hang
+# would fail the test by its step time limit being ignored (each case is bounded in time).
+BATCH = "ocp_envs/BatchReactor-v0"
+POLICIES = """
+import os, sys, time
+import numpy as np
+def zero(env):
+    return lambda obs: np.zeros(env.action_space.shape)
+def hangs(env):
+    def act(obs):
+        while True:
+            time.sleep(0.1)
+    return act
+def exits(env):
+    return lambda obs: sys.exit(0)
+def dies(env):
+    return lambda obs: os._exit(3)
+def none(env):
+    return lambda obs: None
+def complex_(env):
+    return lambda obs: np.full(env.action_space.shape, 0.5 + 1j)
+def grad(env):
+    import torch
+    w = torch.full(env.action_space.shape, 300.0, requires_grad=True)
+    return lambda obs: w * 1.0
+def raises(env):
+    raise RuntimeError("no policy today")
+def later(env):  # fails in the second episode (20 steps each)
+    calls = {"n": 0}
+    def act(obs):
+        calls["n"] += 1
+        return np.zeros(1) if calls["n"] <= 25 else np.zeros(2)
+    return act
+"""
+
+
+@dataclass(frozen=True)
+class Tool:
+    name: str
+    argv: tuple[str, ...]
+    expect: str
+    needle: str = ""
+    check: Callable[[Path, str], None] | None = None  # (folder, stdout) of an accepted call
+    seconds: float = 90.0  # the most the case may take
+
+
+def _kept(file: str, n: int) -> Callable[[Path, str], None]:
+    def check(folder: Path, _: str) -> None:
+        assert [r["episode_seed"] for r in json.loads((folder / file).read_text())] == list(
+            range(1000, 1000 + n)
+        )
+
+    return check
+
+
+def _scored(folder: Path, out: str) -> None:
+    assert "(nominal, 1 episodes): score" in out
+
+
+def _evaluate(policy: str, *extra: str, name: str = "mine", episodes: int = 1) -> tuple:
+    return (
+        "evaluate", "--env", BATCH, "--name", name, "--episodes", str(episodes),
+        "--step-time-limit", "3", *(("--policy", policy) if policy else ()), *extra,
+    )  # fmt: skip
+
+
+TOOLS = [
+    Tool("evaluate-hang", _evaluate("pol.py:hangs"), "error", "did not answer within 3 s"),
+    Tool("evaluate-sys-exit-in-predict", _evaluate("pol.py:exits"), "error", "sys.exit(0)"),
+    Tool("evaluate-sys-exit-at-import", _evaluate("exits_at_import.py:f"), "error", "sys.exit(0)"),
+    Tool("evaluate-os-exit", _evaluate("pol.py:dies"), "error", "exit code 3"),
+    Tool("evaluate-none-action", _evaluate("pol.py:none"), "error", "returned None"),
+    Tool("evaluate-complex-action", _evaluate("pol.py:complex_"), "error", "complex"),
+    Tool("evaluate-tensor-requires-grad", _evaluate("pol.py:grad"), "accepted", check=_scored),
+    Tool("evaluate-factory-raises", _evaluate("pol.py:raises"), "error", "no policy today"),
+    Tool("evaluate-import-error", _evaluate("bad_import.py:f"), "error", "no_such_module_xyz"),
+    Tool("evaluate-no-such-module", _evaluate("no_such_mod:f"), "error", "no_such_mod"),
+    Tool("evaluate-module-in-cwd", _evaluate("pol:zero"), "accepted", check=_scored),
+    Tool(
+        "evaluate-name-with-folders-keeps-rows",
+        _evaluate("pol.py:later", name="sub/dir/x", episodes=2),
+        "error",
+        "episode seed 1001",
+        _kept("sub_dir_x-partial.json", 1),
+    ),
+    Tool(
+        "evaluate-absolute-name-keeps-rows-here",
+        _evaluate("pol.py:later", name="/tmp/abs-name", episodes=2),
+        "error",
+        "episode seed 1001",
+        _kept("_tmp_abs-name-partial.json", 1),
+    ),
+    Tool("evaluate-name-newline", _evaluate("pol.py:zero", name="a\nb"), "error", "name"),
+    Tool("evaluate-sb3-untrusted", _evaluate("", "--sb3", "ppo.zip"), "error", "--trust-model"),
+    Tool(
+        "evaluate-sb3-crafted-untrusted",
+        _evaluate("", "--sb3", "crafted.zip"),
+        "error",
+        "--trust-model",
+        lambda folder, _: None,  # checked below: the marker file is never written
+    ),
+    Tool(
+        "evaluate-sb3-wrong-algo",
+        _evaluate("", "--sb3", "ppo.zip", "--trust-model", "--algo", "sac"),
+        "error",
+        "not by --algo sac",
+    ),
+    Tool(
+        "evaluate-sb3-truncated",
+        _evaluate("", "--sb3", "truncated.zip", "--trust-model"),
+        "error",
+        "not an SB3 model zip",
+    ),
+    Tool(
+        "evaluate-sb3-other-env",
+        _evaluate("", "--sb3", "pendulum.zip", "--trust-model"),
+        "error",
+        "space",
+    ),
+    Tool(
+        "evaluate-sb3-trusted",
+        _evaluate("", "--sb3", "ppo.zip", "--trust-model"),
+        "accepted",
+        check=_scored,
+    ),
+    Tool(
+        "evaluate-bad-step-limit",
+        (
+            "evaluate",
+            "--env",
+            BATCH,
+            "--name",
+            "x",
+            "--policy",
+            "pol.py:zero",
+            "--step-time-limit",
+            "nan",
+        ),
+        "error",
+        "--step-time-limit",
+    ),
+    Tool(
+        "arg-given-twice",
+        ("solve", BATCH, "--arg", "n_steps=5", "--arg", "n_steps=6"),
+        "error",
+        "twice",
+    ),
+    Tool("solve-render-mode", ("solve", BATCH, "--arg", "render_mode=human"), "error", "render"),
+    Tool("version", ("--version",), "accepted", check=lambda _, out: _version(out)),
+]
+
+
+def _version(out: str) -> None:
+    assert out.startswith("ocp-envs ") and out.split()[1][0].isdigit()
+
+
+@pytest.fixture(scope="module")
+def policy_folder(tmp_path_factory) -> Path:
+    """The policy files and model zips the tool cases name."""
+    import pickle
+    import zipfile
+
+    from stable_baselines3 import PPO
+
+    folder = tmp_path_factory.mktemp("policies")
+    (folder / "pol.py").write_text(POLICIES)
+    (folder / "exits_at_import.py").write_text("import sys\nsys.exit(0)\n")
+    (folder / "bad_import.py").write_text("import no_such_module_xyz\n")
+    PPO("MlpPolicy", gym.make(BATCH), n_steps=64, seed=0).save(folder / "ppo.zip")
+    PPO("MlpPolicy", gym.make("Pendulum-v1"), n_steps=64, seed=0).save(folder / "pendulum.zip")
+    whole = (folder / "ppo.zip").read_bytes()
+    (folder / "truncated.zip").write_bytes(whole[: len(whole) // 2])
+
+    class Payload:  # unpickling it would write the marker file
+        def __reduce__(self):
+            return (open, (str(folder / "PWNED"), "w"))
+
+    with (
+        zipfile.ZipFile(folder / "ppo.zip") as src,
+        zipfile.ZipFile(folder / "crafted.zip", "w") as dst,
+    ):
+        for item in src.namelist():
+            data = src.read(item)
+            if item == "data":
+                d = json.loads(data)
+                d["observation_space"][":serialized:"] = (
+                    __import__("base64").b64encode(pickle.dumps(Payload())).decode()
+                )
+                data = json.dumps(d).encode()
+            dst.writestr(item, data)
+    return folder
+
+
+def tool_outcome(case: Tool, folder: Path, capsys: Any) -> tuple[str, str, str]:
+    """``(outcome, stderr, stdout)`` of one command in ``folder``."""
+    import os
+    import time
+
+    from leaderboards.cli import main
+
+    here = os.getcwd()
+    os.chdir(folder)
+    t0 = time.perf_counter()
+    try:
+        code = main(list(case.argv))
+    except SystemExit as exc:  # argparse's --version and usage errors
+        code = exc.code if isinstance(exc.code, int) else 1
+    finally:
+        os.chdir(here)
+    seconds = time.perf_counter() - t0
+    out, err = capsys.readouterr()
+    if seconds > case.seconds:
+        return "hang", f"{seconds:.0f} s", out
+    if code == 0:
+        return "accepted", err, out
+    lines = err.strip().splitlines()
+    last = lines[-1] if lines else ""  # the error (a kept-rows line may come before it)
+    if "Traceback" in err or case.needle.lower() not in last.lower():
+        return "obscure", err[-2000:], out
+    return "error", last, out
+
+
+@pytest.mark.parametrize("case", TOOLS, ids=[f"{c.name}-{c.expect}" for c in TOOLS])
+def test_the_tools_give_a_clear_error_or_accept_by_design(case, policy_folder, capsys):
+    got, detail, out = tool_outcome(case, policy_folder, capsys)
+    assert got == case.expect, f"{case.name}: expected {case.expect}, got {got}: {detail}"
+    if case.check is not None:
+        case.check(policy_folder, out)
+    assert not (policy_folder / "PWNED").exists(), "a model zip ran its code"

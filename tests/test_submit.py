@@ -5,11 +5,13 @@ reported at the step they fail and lose nothing already computed."""
 from __future__ import annotations
 
 import json
+import math
 import re
 import shlex
 import sqlite3
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -19,7 +21,7 @@ import pytest
 from leaderboards import evaluate_policy
 from leaderboards.metrics import scores
 from leaderboards.store import ResultsStore
-from leaderboards.submit import PolicyError
+from leaderboards.submit import PolicyError, StoreConflict
 from leaderboards.sweep import run_sweep
 
 DOC = Path(__file__).resolve().parent.parent / "docs" / "submitting.md"
@@ -70,6 +72,22 @@ def test_the_sb3_example_trains_saves_submits_and_appears_in_the_report(tmp_path
     assert prov["name"] == "my-ppo" and prov["notes"] == "PPO, 2000 steps"
     assert prov["version"].startswith("stable-baselines3 ")
     assert len([e for e in store.episodes() if e["entry"] == "my-ppo"]) == 10
+    # the weights-only export of the same zip scores exactly the same, loading nothing pickled
+    exec(compile(_blocks("python")[2], "docs/submitting.md safe export", "exec"), {})
+    (line,) = _blocks("bash")[1].strip().splitlines()
+    done = subprocess.run(
+        [sys.executable, "-m", "leaderboards.cli", *shlex.split(line)[1:], "--json"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    safe = json.loads(done.stdout)
+    trusted = {
+        e["episode_seed"]: e["objective"] for e in store.episodes() if e["entry"] == "my-ppo"
+    }
+    assert {r["episode_seed"]: r["objective"] for r in safe["rows"]} == pytest.approx(trusted)
+    assert safe["provenance"]["loaded"] == "weights only"
 
 
 def test_a_submitted_policy_scores_as_the_same_built_in_entry(tmp_path):
@@ -136,7 +154,7 @@ class _FailsIn:
         ("raise", r"the policy raised ZeroDivisionError\('boom'\)"),
         ("nan", r"action \[nan\] is not finite"),
         ("shape", r"action of shape \(3,\), the action space has shape \(1,\)"),
-        ("slow", r"took .* s for one action, more than the step time limit of 0.02 s"),
+        ("slow", r"did not return within the step time limit of 0.02 s for an action"),
     ],
 )
 def test_a_failing_policy_is_named_at_its_step_and_keeps_the_finished_episodes(kind, message):
@@ -173,7 +191,7 @@ def test_the_command_line_keeps_the_finished_episodes_of_a_failing_policy(tmp_pa
         ({"split": "both!"}, "split = 'both!' must be one of nominal, robust, both"),
         ({"episodes": 0}, r"episodes = 0 must be an integer in \[1, 1000\]"),
         ({"name": "zero"}, "name = 'zero' is a built-in entry"),
-        ({"name": "a|b"}, "must be a non-empty string without"),
+        ({"name": "a|b"}, "must be a non-empty string of at most 100 printable characters"),
         ({"step_time_limit": -1.0}, "step_time_limit = -1.0 must be a number of seconds > 0"),
     ],
 )
@@ -188,3 +206,74 @@ def test_a_store_is_written_only_by_a_finished_evaluation(tmp_path):
         evaluate_policy(_FailsIn(1000, 3, "nan"), BATCH, episodes=2, name="bad", store=db)
     with sqlite3.connect(db) as con:
         assert con.execute("select count(*) from episodes").fetchone()[0] == 0
+
+
+def test_numpy_integers_are_episode_counts_and_booleans_are_not_time_limits():
+    ev = evaluate_policy(lambda obs: np.zeros(1), BATCH, episodes=np.int64(2), name="np-int")
+    assert [r["episode_seed"] for r in ev.rows] == [1000, 1001]
+    for bad in (True, np.bool_(True), "1", math.inf, math.nan):
+        with pytest.raises(ValueError, match=r"step_time_limit = .* must be a number of seconds"):
+            evaluate_policy(lambda obs: np.zeros(1), BATCH, episodes=1, step_time_limit=bad)
+
+
+def test_a_policy_in_this_process_that_hangs_or_exits_is_stopped_at_its_step():
+    release = threading.Event()
+
+    def hangs(obs):
+        release.wait(30.0)
+        return np.zeros(1)
+
+    t0 = time.perf_counter()
+    with pytest.raises(PolicyError, match=r"did not return within the step time limit of 0\.5 s"):
+        evaluate_policy(hangs, BATCH, episodes=1, name="hangs", step_time_limit=0.5)
+    assert time.perf_counter() - t0 < 20.0
+    release.set()
+    with pytest.raises(PolicyError, match=r"seed 1000, step 0: the policy called sys.exit\(0\)"):
+        evaluate_policy(lambda obs: sys.exit(0), BATCH, episodes=1, name="exits")
+
+
+def test_a_factory_spec_runs_in_a_worker_process_that_is_killed_at_the_deadline(
+    tmp_path, monkeypatch
+):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "slow.py").write_text(
+        "import time\nimport numpy as np\n"
+        "def make(env):\n"
+        "    n = {'k': 0}\n"
+        "    def act(obs):\n"
+        "        n['k'] += 1\n"
+        "        if n['k'] == 23:\n"
+        "            time.sleep(3600)\n"
+        "        return np.zeros(1)\n"
+        "    return act\n"
+    )
+    t0 = time.perf_counter()
+    with pytest.raises(PolicyError, match="seed 1001, step 2: the policy did not answer") as err:
+        evaluate_policy("slow:make", BATCH, episodes=2, name="slow", step_time_limit=2.0)
+    assert time.perf_counter() - t0 < 60.0
+    assert [r["episode_seed"] for r in err.value.evaluation.rows] == [1000]
+    assert err.value.evaluation.provenance["policy"] == "slow:make"
+
+
+def test_two_evaluations_of_one_name_into_one_store_never_drop_rows_silently(tmp_path):
+    db = tmp_path / "r.sqlite"
+
+    class Racer:
+        """Before its first episode, another evaluation of the same name finishes first."""
+
+        def __init__(self):
+            self.raced = False
+
+        def reset(self, seed=None):
+            if not self.raced:
+                self.raced = True
+                evaluate_policy(lambda obs: np.zeros(1), BATCH, episodes=1, name="dup", store=db)
+
+        def __call__(self, obs):
+            return np.full(1, 0.5)
+
+    with pytest.raises(StoreConflict, match="another evaluation wrote entry 'dup'") as err:
+        evaluate_policy(Racer(), BATCH, episodes=1, name="dup", store=db)
+    assert [r["episode_seed"] for r in err.value.evaluation.rows] == [1000]
+    rows = [e for e in ResultsStore(db).episodes() if e["entry"] == "dup"]
+    assert len(rows) == 1 and rows[0]["objective"] != err.value.evaluation.rows[0]["objective"]
