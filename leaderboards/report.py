@@ -50,6 +50,16 @@ COLUMNS = (
 )
 
 
+def save_svg(figure: Any, path: Path) -> None:
+    """``figure`` as an SVG file that depends on its content alone (no date, fixed element ids):
+    the same store renders byte for byte the same figures, so a re-render changes only what
+    changed."""
+    import matplotlib
+
+    with matplotlib.rc_context({"svg.hashsalt": "ocp-envs"}):
+        figure.savefig(path, metadata={"Date": None})
+
+
 def _fmt(x: float | None, spec: str) -> str:
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "–"
@@ -466,7 +476,7 @@ def _figures(
         for i, f in enumerate(figs):
             if f is None:
                 continue
-            f.figure.savefig(fig_dir / f"{f.stem}.svg")
+            save_svg(f.figure, fig_dir / f"{f.stem}.svg")
             if i == 0:  # the README's picture of an env
                 f.figure.savefig(fig_dir / f"{f.stem}.png", dpi=110)
             out[env_id].append((f"{f.stem}.svg", f.caption))
@@ -641,7 +651,7 @@ def render(
     if profile is not None and figures:
         fig_dir = out_dir / "figures"
         fig_dir.mkdir(parents=True, exist_ok=True)
-        profile.savefig(fig_dir / "performance-profiles.svg")
+        save_svg(profile, fig_dir / "performance-profiles.svg")
         caption = (
             "Performance profiles of the learned entries: the share of runs (training seeds x "
             "envs, every env weighed the same) whose score exceeds each threshold, with 95 % "

@@ -286,3 +286,25 @@ def test_a_run_flat_because_every_last_quarter_episode_violates_is_a_plateau_at_
     assert "| 100% | plateau at the floor |" in row_a
     assert "| 17% | plateau |" in row_b
     assert "2 of 2 runs reached the plateau. 1 of them *plateau at the floor*" in text
+
+
+def test_a_figure_saved_twice_is_the_same_file(tmp_path):
+    """No date and no random element ids in the SVG: a re-render of the same store changes no
+    figure byte (the committed report's figures change only with their content)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from leaderboards.report import save_svg
+
+    paths = []
+    for k in range(2):
+        fig, ax = plt.subplots()
+        ax.fill_between([0, 1, 2], [0, 1, 0], [1, 2, 1])  # clip paths and markers get ids
+        ax.plot([0, 1, 2], [1, 0, 1], marker="o")
+        paths.append(tmp_path / f"f{k}.svg")
+        save_svg(fig, paths[-1])
+        plt.close(fig)
+    a, b = (p.read_bytes() for p in paths)
+    assert a == b and b"<dc:date>" not in a
