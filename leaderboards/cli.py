@@ -562,10 +562,12 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from leaderboards.store import ResultsStore
-    from leaderboards.verify import MISMATCH, summary_line, verify_store
+    from leaderboards.verify import MISMATCH, RTOL, summary_line, verify_store
 
     if "://" not in args.db and not Path(args.db).is_file():
         raise ValueError(f"--db {args.db!r}: no such results file")
+    if args.rtol is None:
+        args.rtol = RTOL
     if not 0.0 < args.rtol < 1.0:
         raise ValueError(f"--rtol {args.rtol!r} must be in (0, 1)")
     store = ResultsStore(args.db, create=False)
@@ -796,7 +798,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--db", required=True, help="results file or SQLAlchemy URL")
     p.add_argument("--job", action="append", metavar="KEY", help="only this job key (repeatable)")
     p.add_argument(
-        "--rtol", type=float, default=1e-9, help="relative tolerance of the comparison (1e-9)"
+        "--rtol",
+        type=float,
+        help="relative tolerance of the comparison (default: leaderboards.verify.RTOL, 1e-6)",
     )
     p.set_defaults(func=_cmd_verify)
     p = sub.add_parser("leaderboard", help="run the sweep, score every entry, write the report")

@@ -11,8 +11,8 @@ itself: the objective, the largest violation and the integrated violation are re
 code that computed them in the evaluation. Each episode row gets a verdict:
 
 - ``"verified"``: the replay gives the stored objective, largest violation and integrated
-  violation within ``rtol`` (1e-9) relative (the violations also within ``atol``, 1e-12, where
-  they are ~0) and the same number of steps;
+  violation within ``rtol`` (:data:`RTOL`, 1e-6) relative (the violations also within
+  ``atol``, 1e-12, where they are ~0) and the same number of steps;
 - ``"mismatch"``: it does not (the stored and the replayed values are kept), or the stored
   actions do not make one whole episode (the env ends before they are all played, or wants
   more);
@@ -23,8 +23,11 @@ code that computed them in the evaluation. Each episode row gets a verdict:
   record with its arguments, or whose env cannot be made any more.
 
 An episode of a batch (:func:`~leaderboards.evaluate.run_batch`, the RL policies) is replayed on
-the single env: the vector env's copy equals the single env to rounding (bit for bit on the
-CasADi map, ~1e-12 relative on MuJoCo), well inside the tolerance.
+the single env: the vector env's copy equals the single env to rounding, bit for bit on the
+CasADi map; on MuJoCo (``mujoco.rollout`` for the copies, ``mj_step`` for the single env) the
+rounding grows along an episode that flails (the quick sweep's PPO on ManutecR3Reach-v0,
+robust seed 1001: 1.5e-9 relative in its violation of ~493), which is why :data:`RTOL` is the
+certification's own replay agreement rather than machine precision.
 
 The verdicts go into the store's ``verdicts`` table (``record=True``), with the stored values
 they were checked against, so that the report (:mod:`leaderboards.sections`) can mark each row,
@@ -42,13 +45,17 @@ from typing import Any
 
 import gymnasium as gym
 
+from baselines.certified import REPLAY_RTOL
 from leaderboards.evaluate import replay_episode
 from leaderboards.store import ResultsStore, StoreError
 
 VERIFIED, MISMATCH, NOT_VERIFIABLE = "verified", "mismatch", "not verifiable"
 CHECKED = ("objective", "max_violation", "integrated_violation", "steps")
 """The stored values of an episode row that a replay recomputes."""
-RTOL = 1e-9
+RTOL = REPLAY_RTOL
+"""Relative tolerance of a verified row: the certification's replay agreement (a reference's
+replayed and solver objectives, :data:`baselines.certified.REPLAY_RTOL`), far below what moves
+a score (printed to 0.01 points), above the rounding of a MuJoCo batch against the single env."""
 ATOL = 1e-12
 """Absolute tolerance of the violations only (0 for a feasible episode); the objective is
 compared relatively alone (the truck's optimum is ~1e-9)."""

@@ -24,6 +24,14 @@ from baselines.rl.training import (
 )
 
 
+def seeded_torch_state(seed: int) -> torch.Tensor:
+    """A torch generator state seeded with ``seed``, made without touching the global one (a
+    policy's private stream for ``predict(..., deterministic=False)``)."""
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(int(seed))
+        return torch.get_rng_state()
+
+
 class RLPolicy:
     """A finished training run of :func:`baselines.rl.train` as a policy.
 
@@ -127,9 +135,7 @@ class RLPolicy:
         """Seed the sampling of ``predict(..., deterministic=False)`` (a private torch generator
         state; the global one is left alone). Deterministic predictions need no reset."""
         if seed is not None:
-            with torch.random.fork_rng(devices=[]):
-                torch.manual_seed(int(seed))
-                self._torch_state = torch.get_rng_state()
+            self._torch_state = seeded_torch_state(seed)
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         """The observation as the model sees it (after the frozen ``VecNormalize`` statistics)."""

@@ -958,9 +958,9 @@ class SafePolicy:
         """Seed the sampling of ``predict(..., deterministic=False)`` (a private torch
         generator state; the global one is left alone)."""
         if seed is not None:
-            with torch.random.fork_rng(devices=[]):
-                torch.manual_seed(int(seed))
-                self._torch_state = torch.get_rng_state()
+            from baselines.rl.policy import seeded_torch_state
+
+            self._torch_state = seeded_torch_state(seed)
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         """The observation as the network sees it (after the frozen statistics, if any)."""

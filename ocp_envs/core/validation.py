@@ -47,10 +47,14 @@ def real_array(name: str, value: object, shape: tuple[int, ...], what: str = "")
     what the axes are). Strings, booleans, objects, complex numbers (even with a zero imaginary
     part) and ragged sequences are refused, not coerced; the message does not repeat the
     values (a batch can be large)."""
-    expected = f"{shape}" + (f" ({what})" if what else "")
     try:
         a = np.asarray(value)
+        if a.shape == shape and a.dtype.kind in _REAL_KINDS:  # the common case, checked first
+            return a.astype(np.float64, copy=False)
     except (ValueError, TypeError):
+        a = None
+    expected = f"{shape}" + (f" ({what})" if what else "")
+    if a is None:
         raise ValueError(
             f"{name} is not an array (a ragged sequence?); expected real numbers of shape "
             f"{expected}"
