@@ -184,7 +184,7 @@ def run_episode(env: gym.Env, policy: Policy, seed: int, record: bool = False) -
     integrated = 0.0
     total, times = 0.0, []
     clock, predict, step = time.perf_counter, policy.predict, env.step
-    xs, us, ts = ([base.state.tolist()], [], [0.0]) if record else (None, None, None)
+    xs, ts = ([base.state.tolist()], [0.0]) if record else (None, None)
     sent: list[np.ndarray] = []
     done = False
     while not done:
@@ -204,9 +204,9 @@ def run_episode(env: gym.Env, policy: Policy, seed: int, record: bool = False) -
                 integrated += dt * path + term
         if record:
             xs.append(base.state.tolist())
-            us.append(np.asarray(action, dtype=float).ravel().tolist())
             ts.append(float(info["time"]))
-    traj = _trajectory(base.problem.model, ts, xs, us) if record else None
+    actions = _stack(sent, int(np.prod(env.action_space.shape)))
+    traj = _trajectory(base.problem.model, ts, xs, actions.tolist()) if record else None
     return Episode(
         seed,
         float(info["objective"]),
@@ -217,7 +217,7 @@ def run_episode(env: gym.Env, policy: Policy, seed: int, record: bool = False) -
         tuple(times),
         traj,
         dict(base.parameters) if record else None,
-        _stack(sent, int(np.prod(env.action_space.shape))),
+        actions,
     )
 
 
@@ -300,7 +300,7 @@ def run_batch(
         integrated = np.zeros(n)
         steps = np.zeros(n, dtype=np.int64)
         m = vec.single_env.problem.model
-        xs, us, ts = ([vec.state[0].tolist()], [], [0.0]) if record else (None, None, None)
+        xs, ts = ([vec.state[0].tolist()], [0.0]) if record else (None, None)
         params = dict(zip(m.parameter_names, vec.parameters[0].tolist(), strict=True))
         clock = time.perf_counter
         while live.any():
@@ -318,7 +318,6 @@ def run_batch(
             steps[rows] += 1
             if record and live[0]:
                 xs.append(vec.state[0].tolist())
-                us.append(np.asarray(action[0], dtype=float).ravel().tolist())
                 ts.append(float(info["time"][0]))
             done = (terminated | truncated) & live
             objective[done] = info["objective"][done]
@@ -326,7 +325,9 @@ def run_batch(
             live &= ~done
     finally:
         vec.close()
-    traj = _trajectory(m, ts, xs, us) if record else None
+    nu = int(np.prod(vec.single_action_space.shape))
+    actions = [_stack(a, nu) for a in sent]
+    traj = _trajectory(m, ts, xs, actions[0].tolist()) if record else None
     return [
         Episode(
             int(seeds[i]),
@@ -338,7 +339,7 @@ def run_batch(
             tuple(times[i]),
             traj if i == 0 else None,
             params if (record and i == 0) else None,
-            _stack(sent[i], int(np.prod(vec.single_action_space.shape))),
+            actions[i],
         )
         for i in range(n)
     ]

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections import Counter
 from collections.abc import Collection, Mapping, Sequence
 from datetime import datetime
 from typing import Any
@@ -122,15 +123,16 @@ def verified_labels(
 
 def verification_line(states: Mapping[tuple[str, str, int], str], unverified_jobs: int) -> str:
     """The report header's line on the replays of the episode rows (``ocp-envs verify``)."""
-    n = len(states)
-    count = {s: sum(v == s for v in states.values()) for s in set(states.values())}
-    parts = [f"{count.get('verified', 0)} of {n} episode rows replayed from their stored actions"]
-    parts[0] += " and verified (`ocp-envs verify`)"
-    if count.get("mismatch"):
+    count = Counter(states.values())
+    parts = [
+        f"{count['verified']} of {len(states)} episode rows replayed from their stored actions "
+        "and verified (`ocp-envs verify`)"
+    ]
+    if count["mismatch"]:
         parts.append(f"{count['mismatch']} differ from their replay")
-    if count.get("not checked"):
+    if count["not checked"]:
         parts.append(f"{count['not checked']} not checked yet")
-    if count.get("not replayable"):
+    if count["not replayable"]:
         parts.append(f"{count['not replayable']} not replayable (no stored actions)")
     if unverified_jobs:
         parts.append(

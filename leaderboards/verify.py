@@ -179,12 +179,7 @@ def verify_job(
             reason = f"the replay failed ({type(exc).__name__}: {exc})"
             out.append(Verdict(**base, verdict=MISMATCH, reason=reason))
             continue
-        replayed = {
-            "objective": ep.objective,
-            "max_violation": ep.max_violation,
-            "integrated_violation": ep.integrated_violation,
-            "steps": ep.steps,
-        }
+        replayed = _stored(ep.row())
         differ = [k for k in CHECKED if not _close(k, base["stored"][k], replayed[k], rtol)]
         if differ:
             reason = _describe(base["stored"], replayed, differ)
