@@ -17,8 +17,13 @@ optimum of exactly the objective the env rewards:
   control steps that reach the target ball; the robot's own solve path,
   :func:`baselines.manutec_r3.episode_optimum.certify_min_time`).
 
-A plant's own solve path fills a :class:`SolveRun` and is judged by the same verdict as the
-generic one; :func:`_plant_solve_path` is the one place that says which env takes which.
+A plant's own solve path (a :data:`~baselines.solve_path.PlantSolvePath`) fills a
+:class:`SolveRun` and is judged by the same verdict as the generic one. Its package registers it
+(:func:`~baselines.solve_path.register_solve_path`, at import; this module imports the plant
+packages, they never import it) and :func:`~baselines.solve_path.plant_solve_path` says which env
+takes which. What the certifier shares with those paths (:class:`SolveRun`,
+:class:`SolveRequest`, :class:`SolveClock`, the tolerances, :func:`episode_optima`) is defined in
+:mod:`baselines.solve_path` and re-exported here.
 
 It is certified three ways, all recorded in the :class:`Reference`:
 
@@ -54,32 +59,83 @@ import hashlib
 import json
 import math
 import time
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import asdict, dataclass, field
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
+# imported, the plant packages register their own solve paths (baselines.solve_path)
+import baselines.hydraulic_rig
+import baselines.manutec_r3  # noqa: F401
 import ocp_envs
 from baselines.collocation import DirectCollocation
-from baselines.ocp import (
-    OCPSolution,
-    SolveMonitor,
-    Transcription,
-    control_guess,
-    monitoring,
-    signal_values,
-)
+from baselines.ocp import OCPSolution, SolveMonitor, control_guess, monitoring
 from baselines.replay import replay, rollout
-from baselines.shooting import MultipleShooting
+from baselines.solve_path import (
+    FEASIBILITY_TOL,
+    MAX_TIME_LIMIT,
+    REPLAY_RTOL,
+    RESTART_RTOL,
+    SOLVE_SHARE,
+    TINY_OBJECTIVE,
+    EpisodeOptimum,
+    PlantSolvePath,
+    SolveClock,
+    SolveRequest,
+    SolveRun,
+    check_time_limit,
+    diagnose,
+    env_shooting,
+    episode_optima,
+    episode_signals,
+    ipopt_converged,
+    plant_solve_path,
+    rel_gap,
+    replay_tol_ok,
+    stopped_by,
+)
+from baselines.solve_path import _scale_for as _scale_for  # re-exported, as before the move
 from ocp_envs.core.compiled import cache_dir
 from ocp_envs.core.simulator import ExactSimulator
 from ocp_envs.provenance import write_json_atomic
 from ocp_envs.registry import get_info
 
-REPLAY_RTOL = 1e-6
-"""Replay check: ``|replayed - objective| <= REPLAY_RTOL * max(|objective|, 1e-9)``."""
+__all__ = [
+    "COLLOCATION_ELEMENTS",
+    "COLLOCATION_RTOL",
+    "COLLOCATION_RTOL_RK4",
+    "COLLOCATION_VARIABLES",
+    "DEFAULT_TIME_LIMIT",
+    "FEASIBILITY_TOL",
+    "MAX_TIME_LIMIT",
+    "OUTCOMES",
+    "REPLAY_RTOL",
+    "RESTART_RTOL",
+    "SOLVE_SHARE",
+    "TINY_OBJECTIVE",
+    "CacheWarning",
+    "EpisodeOptimum",
+    "PlantSolvePath",
+    "Reference",
+    "SolveClock",
+    "SolveRequest",
+    "SolveRun",
+    "certified_reference",
+    "check_time_limit",
+    "collocation_elements",
+    "diagnose",
+    "env_shooting",
+    "episode_optima",
+    "episode_signals",
+    "ipopt_converged",
+    "rel_gap",
+    "solve_limited",
+    "solve_reference",
+    "stopped_by",
+]
+
 COLLOCATION_RTOL = 1e-6
 """Collocation cross-check: relative gap of the two optima (different discretisations) on an env
 whose map is the exact flow (closed form)."""
@@ -87,23 +143,14 @@ COLLOCATION_RTOL_RK4 = 2e-5
 """The same on an env whose map is an RK4 step (the robot's 2 x 2.5 ms, as MuJoCo): collocation
 integrates the flow exactly, so the gap also holds the env's integration error (measured: 5e-7
 on MinEnergy, 4.7e-6 on Reach seed 0; docs/models/manutec_r3.md decomposes it)."""
-RESTART_RTOL = 1e-5
-"""Restart cross-check: relative gap of the two optima of the same NLP (solver tolerances)."""
-FEASIBILITY_TOL = 1e-6
-"""A solve that stops with a larger constraint violation did not find a feasible point."""
 COLLOCATION_VARIABLES = 60_000
 """The largest collocation NLP (variables) the cross-check builds; beyond it (with 4, 2, then 1
 element per interval) the check is the restart from a different guess."""
 COLLOCATION_ELEMENTS = (4, 2, 1)
-SOLVE_SHARE = 0.75
-"""Share of the time limit the main solve may use; the rest is kept for the checks (replay,
-cross-check or minimum-violation solve)."""
 DEFAULT_TIME_LIMIT = 120.0
 """The default time limit [s] of a solve: of :func:`solve_reference`,
 :func:`certified_reference`, :func:`solve_limited` and ``ocp-envs solve --time-limit``
 (``time_limit=None`` or ``math.inf``: no limit)."""
-MAX_TIME_LIMIT = 1e7
-"""The largest finite time limit [s] accepted (about 116 days)."""
 
 OUTCOMES = ("certified", "not certified", "infeasible", "limit", "failed")
 
@@ -185,234 +232,6 @@ def _key(env_id: str, kwargs: dict[str, Any], seed: int, fingerprint: str) -> st
         default=str,
     )
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
-
-
-@dataclass(frozen=True)
-class EpisodeOptimum:
-    """The optimum of one episode (``env.reset(seed=seed)``) of an env, for plants whose
-    episodes differ by seed (random references, payloads, perturbed parameters), as the
-    leaderboard needs it per evaluation episode.
-
-    ``objective`` is ``info["objective"]`` at the end of replaying ``controls`` in the env
-    from ``reset(seed=seed)`` (the number the leaderboard scores against); ``solver_objective``
-    the optimiser's own value (``nan`` if it has none); ``controls`` the open-loop controls,
-    shape ``(steps, nu)``.
-    """
-
-    seed: int
-    objective: float
-    controls: np.ndarray
-    solver_objective: float
-    success: bool
-    message: str = ""
-
-
-def env_shooting(
-    env: gym.Env, solver: str = "ipopt", objective_scaling: float | None = None
-) -> MultipleShooting:
-    """Multiple shooting on ``env``'s own map (its CasADi ``simulator``; a physics backend such
-    as MuJoCo agrees with it), the transcription of every generic reference; an env that holds
-    each action for several plant steps (``action_hold``) gets the same blocking of the
-    controls. Ipopt keeps to the control bounds exactly (its default relaxes them by 1e-8: the
-    env would clip such controls and miss the optimum's active constraints by as much).
-    ``objective_scaling``: Ipopt's ``obj_scaling_factor`` (see :data:`TINY_OBJECTIVE`)."""
-    u = env.unwrapped
-    options: dict[str, Any] | None = (
-        {"ipopt.bound_relax_factor": 0.0} if solver == "ipopt" else None
-    )
-    if objective_scaling is not None and options is not None:
-        options["ipopt.obj_scaling_factor"] = float(objective_scaling)
-    return MultipleShooting(
-        u.problem,
-        solver=solver,
-        solver_options=options,
-        simulator=getattr(u, "simulator", None),
-        hold=getattr(u, "action_hold", 1),
-    )
-
-
-def episode_signals(env: gym.Env, tr: Any) -> tuple[np.ndarray, np.ndarray] | None:
-    """The disturbance and reference values ``(w, r)`` that the env's current episode (after
-    ``reset(seed)``) feeds its steps, on the grid of the transcription ``tr``; ``None`` for a
-    task without signals. A per-episode signal (a random road, a seismic record) must reach the
-    NLP this way: the task's default draw is another episode's."""
-    u = env.unwrapped
-    sig = getattr(u, "signal", None)
-    if sig is None:
-        return None
-    return signal_values(u.problem, sig, tr.grid())
-
-
-TINY_OBJECTIVE = 1e-4
-"""Below this ``|J|`` an episode optimum is solved again with the objective scaled to about 1
-(Ipopt's ``obj_scaling_factor``, a power of ten), warm-started from the first solve: Ipopt's
-tolerances are on the scaled problem, and an objective of ~1e-9 (the truck's ride comfort) was
-otherwise optimal to only ~3e-5 relative (a controller beat the reference by 2.6e-5 on one
-episode; scaled, that episode's ``J*`` fell by 3.0e-5 and no controller beats it)."""
-
-
-def _scale_for(objective: float) -> float | None:
-    """The power of ten that brings a tiny ``|objective|`` to about 1 (None: not tiny)."""
-    a = abs(float(objective))
-    if not math.isfinite(a) or a == 0.0 or a >= TINY_OBJECTIVE:
-        return None
-    return 10.0 ** round(-math.log10(a))
-
-
-def episode_optima(
-    env_id: str,
-    env_kwargs: Mapping[str, Any] | None,
-    seeds: Sequence[int],
-    solver: str = "ipopt",
-) -> dict[int, EpisodeOptimum]:
-    """The optimum of each episode ``reset(seed)`` of ``gym.make(env_id, **env_kwargs)`` on the
-    env's own map: multiple shooting from the episode's initial state and parameters
-    (``info["initial_state"]``, ``info["parameters"]``: a random start, target, payload or
-    perturbation is known to it), replayed in the env. Episodes that coincide are solved once.
-    ``success``: the solver converged, the replay gives its objective (:data:`REPLAY_RTOL`) and
-    meets every constraint (largest violation <= :data:`FEASIBILITY_TOL`)."""
-    env = gym.make(env_id, **dict(env_kwargs or {}))
-    try:
-        tr = env_shooting(env, solver)
-        scaled: MultipleShooting | None = None  # built once a tiny objective shows up
-        solved: dict[tuple, OCPSolution] = {}
-        out: dict[int, EpisodeOptimum] = {}
-        for seed in (int(s) for s in seeds):
-            _, info = env.reset(seed=seed)
-            x0, params = info["initial_state"], dict(info["parameters"])
-            signals = episode_signals(env, tr)
-            key = (
-                tuple(np.asarray(x0).tolist()),
-                tuple(sorted(params.items())),
-                None if signals is None else (signals[0].tobytes(), signals[1].tobytes()),
-            )
-            if key not in solved:
-                if scaled is not None:
-                    sol = scaled.solve(x0=x0, parameters=params, signals=signals)
-                    if not sol.success:  # the scale of another episode: solve unscaled
-                        sol = tr.solve(x0=x0, parameters=params, signals=signals)
-                    solved[key] = sol
-                else:
-                    sol = tr.solve(x0=x0, parameters=params, signals=signals)
-                    factor = _scale_for(sol.objective) if sol.success else None
-                    if factor is not None and solver == "ipopt":
-                        scaled = env_shooting(env, solver, objective_scaling=factor)
-                        again = scaled.solve(x0=x0, parameters=params, signals=signals, guess=sol)
-                        sol = again if again.success else sol
-                    solved[key] = sol
-            sol = solved[key]
-            controls = np.asarray(sol.u, dtype=float)
-            replay_run = rollout(env, controls, seed)
-            replayed, worst = replay_run.objective, replay_run.violation
-            ok = bool(
-                sol.success and _replay_tol_ok(sol.objective, replayed) and worst <= FEASIBILITY_TOL
-            )
-            units = {q.name: q.unit for q in tr.problem.model.parameters}
-            values = ", ".join(
-                f"{k} = {v:.4g} {units.get(k, '')}".rstrip() for k, v in params.items()
-            )
-            out[seed] = EpisodeOptimum(
-                seed,
-                replayed,
-                controls,
-                float(sol.objective),
-                ok,
-                f"{sol.status}; {values}; {sol.iterations} it, {sol.wall_time:.2f} s; replay: "
-                f"largest violation {worst:.1e}",
-            )
-        return out
-    finally:
-        env.close()
-
-
-# ---- the outcome of one solve, before the verdict ------------------------------------------------
-# SolveRun, SolveClock and the helpers below are public for the plants' own solve paths
-# (baselines.hydraulic_rig.episode_optimum.certify_episode, baselines.manutec_r3's
-# certify_min_time), which fill a SolveRun that the same verdict judges.
-@dataclass
-class SolveRun:
-    """What a solve path found (filled by the generic path or a plant's, judged by
-    ``_verdict``)."""
-
-    method: str = ""
-    objective: float = math.nan
-    replayed: float = math.nan
-    controls: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
-    converged: bool = False
-    solver_status: str = "not run"
-    iterations: int = 0
-    violation: float = math.nan
-    stopped: str | None = None  # "time" or "iterations": what stopped the main solve
-    solve_seconds: float = 0.0
-    message: str = ""
-    replay_problem: str = ""  # why the replay does not certify (beyond the objective)
-    check: str = "no cross-check"
-    check_value: float = math.nan
-    check_gap: float = math.nan
-    check_tol: float = math.nan
-    # a restart that ends in another local optimum, worse than the reference, does not refute
-    # it (the problem is non-convex: the obstacle can be passed on either side); one that ends
-    # better does. ``sign``: +1 maximised, -1 minimised.
-    check_one_sided: bool = False
-    sign: float = -1.0
-    check_status: str = "not run"
-    check_converged: bool = False
-    check_stopped: bool = False
-    min_violation: tuple[float, str, int] | None = None  # (violation, status, iterations)
-
-
-def check_time_limit(time_limit: object) -> float | None:
-    """``time_limit`` [s] as a float in ``(0, MAX_TIME_LIMIT]``, or ``None`` for no limit
-    (``None`` or ``math.inf``); anything else (0, negative, NaN, a string, a bool) raises
-    ``ValueError`` naming the value and the allowed range."""
-    from ocp_envs.core.validation import real_number
-
-    if time_limit is None:
-        return None
-    v = real_number(time_limit)
-    if v == math.inf:
-        return None
-    if v is None or not 0.0 < v <= MAX_TIME_LIMIT:
-        raise ValueError(
-            f"time_limit = {time_limit!r} must be a number of seconds in "
-            f"(0, {MAX_TIME_LIMIT:g}], or None / math.inf for no limit"
-        )
-    return v
-
-
-class SolveClock:
-    """The time limit of a solve: the deadlines of its phases, and progress lines
-    (``time_limit`` ``None`` or ``math.inf``: no limit, every deadline ``None``)."""
-
-    def __init__(self, time_limit: float | None, progress: Callable[[str], None] | None):
-        self.t0 = time.monotonic()
-        self.limit = check_time_limit(time_limit)
-        self._progress = progress
-
-    def deadline(self, share: float = 1.0) -> float | None:
-        return None if self.limit is None else self.t0 + share * self.limit
-
-    def left(self, share: float = 1.0) -> float:
-        d = self.deadline(share)
-        return math.inf if d is None else d - time.monotonic()
-
-    def say(self, text: str) -> None:
-        if self._progress is not None:
-            self._progress(f"[{time.monotonic() - self.t0:6.1f} s] {text}")
-
-
-def rel_gap(a: float, b: float) -> float:
-    """``|a - b|`` relative to the larger of ``|a|``, ``|b|`` and 1e-9."""
-    return abs(a - b) / max(abs(a), abs(b), 1e-9)
-
-
-def _replay_tol_ok(objective: float, replayed: float) -> bool:
-    return abs(replayed - objective) <= REPLAY_RTOL * max(abs(objective), 1e-9)
-
-
-def ipopt_converged(status: str) -> bool:
-    """Ipopt's status says it converged (to its tolerance or its acceptable level)."""
-    return status.startswith(("Solve_Succeeded", "Solved_To_Acceptable_Level"))
 
 
 # ---- generic envs: multiple shooting on the env's map --------------------------------------------
@@ -510,37 +329,6 @@ def _take_check(run: SolveRun, csol: OCPSolution, mon: SolveMonitor) -> None:
     run.check_gap = rel_gap(csol.objective, run.objective)
 
 
-def stopped_by(status: str) -> str | None:
-    """``"time"`` or ``"iterations"``: the limit that stopped a solve with this Ipopt status."""
-    if status == "Maximum_WallTime_Exceeded":
-        return "time"
-    if status == "Maximum_Iterations_Exceeded":
-        return "iterations"
-    return None
-
-
-def diagnose(run: SolveRun, clock: SolveClock, mon: SolveMonitor) -> None:
-    """After a solve that stopped without converging, far from feasible: the minimum-violation
-    solve of the same NLP (if the last monitored solve is the failing one and time is left)."""
-    if mon.last is None or run.solver_status == "Infeasible_Problem_Detected":
-        return
-    tr, args, sol = mon.last
-    if sol.success or not (sol.violation > FEASIBILITY_TOL) or not isinstance(tr, Transcription):
-        return
-    mon.deadline = clock.deadline()
-    if clock.left() <= 0:
-        return
-    clock.say(
-        f"no feasible point found (constraint violation {sol.violation:.2e}): "
-        "minimum-violation solve of the same NLP"
-    )
-    limit, mon.max_iter = mon.max_iter, None  # a diagnosis: its own limit (500) and the time
-    try:
-        run.min_violation = tr.min_violation(args, start=sol.raw.get("x"))
-    finally:
-        mon.max_iter = limit
-
-
 # ---- the verdict ---------------------------------------------------------------------------------
 def _verdict(run: SolveRun, clock: SolveClock, max_iter: int | None) -> str:
     limit = f"the time limit ({clock.limit:g} s)" if clock.limit is not None else "the time limit"
@@ -580,7 +368,7 @@ def _verdict(run: SolveRun, clock: SolveClock, max_iter: int | None) -> str:
         )
     if run.replay_problem:
         return f"not certified: the replay in the env does not certify it: {run.replay_problem}"
-    if not _replay_tol_ok(run.objective, run.replayed):
+    if not replay_tol_ok(run.objective, run.replayed):
         return (
             f"not certified: replay differs from the solver's objective by "
             f"{run.replayed - run.objective:.3g}"
@@ -600,41 +388,12 @@ def _verdict(run: SolveRun, clock: SolveClock, max_iter: int | None) -> str:
     return "certified"
 
 
-@dataclass(frozen=True)
-class SolveRequest:
-    """What a plant's own solve path gets: the env (made with ``env_kwargs``), the episode's
-    seed, the clock of the time limit, the monitor of every NLP solve (it applies
-    ``max_iter``) and the iteration cap."""
-
-    env: gym.Env
-    env_id: str
-    env_kwargs: dict[str, Any]
-    seed: int
-    clock: SolveClock
-    mon: SolveMonitor
-    max_iter: int | None = None
-
-
-PlantSolvePath = Callable[[SolveRequest], SolveRun]
-"""A plant's own solve path: a :class:`SolveRequest` in, the :class:`SolveRun` it found out,
-judged by the same verdict as the generic path."""
-
-
 def _plant_solve_path(env: gym.Env) -> PlantSolvePath | None:
     """The plant's own solve path where the generic one does not serve (module docstring):
-    the rig's episode NLP, the robot's MinTime; ``None``: multiple shooting on the env's map."""
-    from ocp_envs.plants.hydraulic_rig.env import HydraulicRigEnv
-
-    unwrapped = env.unwrapped
-    if isinstance(unwrapped, HydraulicRigEnv):
-        from baselines.hydraulic_rig.episode_optimum import certify_episode
-
-        return certify_episode
-    if getattr(unwrapped, "task_name", None) == "min_time":  # the robot's free final time
-        from baselines.manutec_r3.episode_optimum import certify_min_time
-
-        return certify_min_time
-    return None
+    the rig's episode NLP, the robot's MinTime, as their packages registered them
+    (:func:`baselines.solve_path.plant_solve_path`); ``None``: multiple shooting on the env's
+    map."""
+    return plant_solve_path(env)
 
 
 def solve_reference(
@@ -754,12 +513,12 @@ def _cached_problem(
             f"its controls must be a finite, non-empty (steps, {nu}) array, got shape {u.shape}"
         )
     run = rollout(env, u, seed)
-    if not math.isfinite(run.objective) or not _replay_tol_ok(ref.replayed, run.objective):
+    if not math.isfinite(run.objective) or not replay_tol_ok(ref.replayed, run.objective):
         return None, (
             f"its controls replay to J = {run.objective:.10g}, not the stored replayed J* = "
             f"{ref.replayed:.10g} (tolerance {REPLAY_RTOL:g} relative)"
         )
-    if not _replay_tol_ok(ref.objective, run.objective):
+    if not replay_tol_ok(ref.objective, run.objective):
         return None, (
             f"its controls replay to J = {run.objective:.10g}, not the stored solver objective "
             f"{ref.objective:.10g} (tolerance {REPLAY_RTOL:g} relative)"

@@ -2,6 +2,9 @@
 
 Which entries apply to an env is its suite's choice (:mod:`leaderboards.suites`): the generic
 ones below, plus a plant's own controllers (:func:`plant_entry`, in the plant's suite module).
+The suites import this module, so it never imports them (no import cycle): an env's entries
+are looked up there (``entries_for``, ``get_entry``, ``all_entry_names`` of
+:mod:`leaderboards.suites`).
 
 An entry is built per (env, training seed) inside a job. Learned entries (``ppo``, ``sac``,
 ``td3``) train first, with the budget of the sweep (``quick`` or ``full``, from the YAML
@@ -196,11 +199,11 @@ def _learned(algo: str) -> Callable[[EntryContext], BuiltEntry]:
 
 def plateau_criterion(anchors: dict[str, Any]) -> Any:
     """The :class:`~baselines.rl.plateau.Plateau` of a learned job: evaluation episodes scored
-    as the leaderboard scores them (:func:`leaderboards.metrics.normalised_score`, capped, at
+    as the leaderboard scores them (:func:`leaderboards.scoring.normalised_score`, capped, at
     most 0 when violating), anchored at ``anchors["j_star"]`` and ``anchors["j_random"]`` (the
     means over the sweep's nominal evaluation episodes) on the suite's ``scale``."""
     from baselines.rl.plateau import Plateau
-    from leaderboards.metrics import episode_scores, normalised_score
+    from leaderboards.scoring import episode_scores, normalised_score
 
     j_star, j_random = float(anchors["j_star"]), float(anchors["j_random"])
     scale = anchors["scale"]
@@ -240,32 +243,3 @@ def plant_entry(name: str, kind: str, builder: Callable[[gym.Env], Any]) -> Entr
         return BuiltEntry(policy, config={"builder": f"{builder.__module__}.{builder.__name__}"})
 
     return Entry(name, kind, build)
-
-
-def entries_for(env_id: str) -> dict[str, Entry]:
-    """The entries scored on ``env_id``: its suite's, in report order."""
-    from leaderboards.suites import suite_for
-
-    return suite_for(env_id).entry_map()
-
-
-def get_entry(name: str, env_id: str | None = None) -> Entry:
-    """An entry by name; with ``env_id``, among the entries of that env's suite."""
-    known = GENERIC if env_id is None else entries_for(env_id)
-    try:
-        return known[name]
-    except KeyError:
-        where = "" if env_id is None else f" for {env_id}"
-        raise ValueError(
-            f"unknown entry or algorithm {name!r}{where}; known: {', '.join(known)}"
-        ) from None
-
-
-def all_entry_names() -> list[str]:
-    """Every entry name of every suite (for argument checking)."""
-    from leaderboards.suites import all_suites
-
-    names = list(GENERIC)
-    for suite in all_suites():
-        names += [e.name for e in suite.entries if e.name not in names]
-    return names

@@ -56,21 +56,26 @@ import math
 from collections import defaultdict
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 from scipy import stats
+
+# the score of one episode, shared with the entries' plateau criterion (re-exported here)
+from leaderboards.scoring import (
+    CAP,
+    Scale,
+    episode_scores,
+    normalised_score,
+)
+from leaderboards.scoring import SCALES as SCALES  # (re-exported)
+from leaderboards.scoring import capped as capped  # (re-exported)
 
 VIOLATION_TOL = 1e-9
 """A constraint value above this counts as violated (rounding noise below it does not)."""
 
 REFERENCE_TOL = 1e-6
 """Score points above 100 that a feasible episode must exceed to count as beating ``J*_i``."""
-
-Scale = Literal["linear", "log"]
-SCALES: tuple[Scale, ...] = ("linear", "log")
-CAP = 100.0
-"""The highest score of an episode, and so of an entry: the certified optimum's."""
 
 SCORE_FORMULAS: dict[Scale, str] = {
     "linear": "s_i = 100 (J_i − J_rand,i) / (J*_i − J_rand,i)",
@@ -131,40 +136,6 @@ def t_interval(values: np.ndarray) -> float:
     if np.all(v == v[0]):
         return 0.0
     return float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size))
-
-
-def normalised_score(j: float, j_star: float, j_random: float, scale: Scale = "linear") -> float:
-    """The uncapped score of one objective ``j``: 100 at ``j_star``, 0 at ``j_random``.
-
-    ``linear``: ``100 (j - j_random) / (j_star - j_random)``; ``log``: the same in ``ln j``,
-    defined for ``j_star, j_random > 0`` (a ``j <= 0`` is then infinitely far on the side of
-    ``j_star`` that ``j`` lies on, ``+inf`` or ``-inf``). NaN where the scale is undefined.
-    """
-    if scale not in SCALES:
-        raise ValueError(f"scale = {scale!r} must be one of {SCALES}")
-    if not all(math.isfinite(x) for x in (j, j_star, j_random)) or j_star == j_random:
-        return math.nan
-    if scale == "linear":
-        return 100.0 * (j - j_random) / (j_star - j_random)
-    if j_star <= 0.0 or j_random <= 0.0:
-        return math.nan
-    if j <= 0.0:  # below every positive value: beyond J* if J* < J_rand, else below J_rand
-        return math.inf if j_star < j_random else -math.inf
-    return 100.0 * (math.log(j) - math.log(j_random)) / (math.log(j_star) - math.log(j_random))
-
-
-def capped(score: float) -> float:
-    """``min(score, 100)``; NaN stays NaN."""
-    return score if math.isnan(score) else min(score, CAP)
-
-
-def episode_scores(raw: np.ndarray, violating: np.ndarray) -> np.ndarray:
-    """The counted ``s_i`` of episodes with uncapped scores ``raw``: capped at 100, and at most
-    0 where the episode ``violating`` a constraint (NaN stays NaN)."""
-    s = np.array([capped(float(x)) for x in raw], dtype=float)
-    bad = np.asarray(violating, dtype=bool) & ~np.isnan(s)
-    s[bad] = np.minimum(s[bad], 0.0)
-    return s
 
 
 def suite_scale(env_id: str) -> Scale:

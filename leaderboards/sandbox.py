@@ -32,6 +32,7 @@ container or a virtual machine as well.
 
 from __future__ import annotations
 
+import hashlib
 import importlib
 import importlib.util
 import inspect
@@ -46,12 +47,17 @@ import time
 import traceback
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+if TYPE_CHECKING:
+    import gymnasium as gym
+
 __all__ = [
     "LOAD_TIME_LIMIT",
+    "MODEL_KINDS",
+    "UNTRUSTED_ZIP",
     "Adapter",
     "PolicyFailure",
     "PolicySource",
@@ -59,6 +65,8 @@ __all__ = [
     "ThreadRunner",
     "as_action",
     "as_failure",
+    "load_model",
+    "module_provenance",
 ]
 
 LOAD_TIME_LIMIT = 300.0
@@ -278,6 +286,147 @@ def load_module_attr(spec: str) -> tuple[Any, Any]:
     return module, value
 
 
+# ---- loading a model (in the worker; re-exported by leaderboards.submit) ----------------------
+def _file_provenance(path: str | Path | None) -> dict[str, str]:
+    """``{"file", "sha256"}`` of an existing file, else nothing."""
+    if path is None or not Path(path).is_file():
+        return {}
+    return {"file": str(path), "sha256": hashlib.sha256(Path(path).read_bytes()).hexdigest()}
+
+
+def module_provenance(module: Any) -> dict[str, Any]:
+    """``{"file", "sha256", "version"}`` of an imported module (those it has)."""
+    prov: dict[str, Any] = dict(_file_provenance(getattr(module, "__file__", None)))
+    version = getattr(module, "__version__", None)
+    if version is not None:
+        prov["version"] = str(version)
+    return prov
+
+
+MODEL_KINDS = ("sb3", "safe")
+"""``load_model``'s kinds: a pickled SB3 zip or training run (``--sb3``, needs
+``--trust-model``), a weights-only export (``--model``, :mod:`baselines.rl.safe_model`)."""
+
+UNTRUSTED_ZIP = (
+    "is a pickled stable-baselines3 model: loading it runs code stored in the file, with your "
+    "rights (SB3 unpickles parts of the zip). Pass --trust-model only for a file you made or "
+    "trust; for anyone else's, export its weights with baselines.rl.safe_model.export_safe and "
+    "evaluate that with --model, which loads weights only"
+)
+
+
+def _zip_algo(path: Path) -> str:
+    """The algorithm an SB3 zip was saved by, from its JSON ``data`` entry (nothing unpickled)."""
+    import zipfile
+
+    from baselines.rl.training import ALGO_CLASSES
+
+    try:
+        with zipfile.ZipFile(path) as zf:
+            data = json.loads(zf.read("data"))
+    except (KeyError, ValueError, OSError, zipfile.BadZipFile) as exc:
+        raise ValueError(f"--sb3 {str(path)!r} is not an SB3 model zip ({exc})") from exc
+    if not isinstance(data, dict):
+        raise ValueError(f"--sb3 {str(path)!r} is not an SB3 model zip (its data is not a dict)")
+    policy_class = data.get("policy_class", {})
+    cls_name = str(policy_class.get("__module__", "")) if isinstance(policy_class, dict) else ""
+    guesses = [a for a in ALGO_CLASSES if f".{a}." in cls_name.lower()]
+    # PPO's policy class is the shared ActorCriticPolicy: tell it by its own settings
+    marks = {"ppo": "clip_range", "td3": "policy_delay", "sac": "target_entropy"}
+    guesses = guesses or [a for a, key in marks.items() if key in data]
+    if len(guesses) != 1:
+        raise ValueError(
+            f"--sb3 {str(path)!r}: give --algo ({', '.join(ALGO_CLASSES)}); the zip does not say"
+        )
+    return guesses[0]
+
+
+def load_model(
+    kind: str, target: str | Path, algo: str | None, trust: bool, env: gym.Env
+) -> tuple[Any, dict[str, Any]]:
+    """A trained model for ``env`` -> (policy, provenance); its spaces must be ``env``'s.
+
+    ``kind`` ``"sb3"``: an SB3 model zip trained on the raw env, or a run of ``ocp-envs train``
+    (a folder or its zip, with ``config.json``); unpickled, so refused unless ``trust``.
+    ``"safe"``: a weights-only export (:func:`baselines.rl.safe_model.load_safe`: JSON and
+    tensors, nothing executable). ``algo``: ppo, sac or td3 (default: the model's own).
+
+    Raises:
+        ValueError: no such file, an untrusted zip, a file that is not such a model, another
+            algorithm than ``algo``, spaces other than the env's.
+    """
+    from baselines.rl.training import ALGO_CLASSES
+
+    path = Path(target)
+    if kind not in MODEL_KINDS:
+        raise ValueError(f"model kind {kind!r} must be one of {', '.join(MODEL_KINDS)}")
+    if algo is not None and algo not in ALGO_CLASSES:
+        raise ValueError(f"--algo {algo!r} must be one of {', '.join(ALGO_CLASSES)}")
+    flag = "--sb3" if kind == "sb3" else "--model"
+    if not path.exists():
+        raise ValueError(f"{flag} {str(path)!r}: no such model file or folder")
+    if kind == "safe":
+        from baselines.rl.safe_model import load_safe
+
+        policy = load_safe(path, env)
+        if algo is not None and policy.algo != algo:
+            raise ValueError(
+                f"--model {str(path)!r} holds a {policy.algo} policy, not --algo {algo}"
+            )
+        return policy, {
+            "model": str(path),
+            "sha256": policy.json_sha256,
+            "weights_sha256": policy.weights_sha256,
+            "algo": policy.algo,
+            "loaded": "weights only",
+        }
+    if not trust:
+        raise ValueError(f"--sb3 {str(path)!r} {UNTRUSTED_ZIP}")
+    from baselines.rl.safe_model import check_spaces, policy_spaces
+
+    run_dir = path if path.is_dir() else path.parent
+    if (run_dir / "config.json").is_file():
+        from baselines.rl.policy import RLPolicy
+
+        try:
+            policy: Any = RLPolicy(path)
+        except (OSError, ValueError, KeyError) as exc:
+            raise ValueError(f"--sb3 {str(path)!r}: not a loadable training run ({exc})") from exc
+        run_env = policy.config.get("env_id")
+        if run_env is not None and env.spec is not None and run_env != env.spec.id:
+            raise ValueError(f"--sb3 {str(path)!r} was trained on {run_env}, not on {env.spec.id}")
+        found = policy.config.get("algo")
+        if algo is not None and found != algo:
+            raise ValueError(f"--sb3 {str(path)!r} is a {found} run, not --algo {algo}")
+        algo = found
+        check_spaces(*policy_spaces(policy), env)
+        model_file = next(iter(sorted(run_dir.glob("*.zip"))), None) if path.is_dir() else path
+    else:
+        found = _zip_algo(path)
+        if algo is not None and algo != found:
+            raise ValueError(f"--sb3 {str(path)!r} was saved by {found}, not by --algo {algo}")
+        algo = found
+        try:
+            policy = ALGO_CLASSES[algo].load(path, device="cpu")
+        except Exception as exc:  # a truncated or foreign zip fails in many ways inside SB3
+            raise ValueError(
+                f"--sb3 {str(path)!r}: cannot be loaded as a {algo} model "
+                f"({type(exc).__name__}: {exc})"
+            ) from exc
+        check_spaces(policy.observation_space, policy.action_space, env)
+        model_file = path
+    import stable_baselines3
+
+    prov = {
+        "sb3_model": str(path),
+        **({"sha256": _file_provenance(model_file)["sha256"]} if model_file else {}),
+        "algo": algo,
+        "version": f"stable-baselines3 {stable_baselines3.__version__}",
+        "loaded": "unpickled (--trust-model)",
+    }
+    return policy, prov
+
+
 def _short(exc: BaseException) -> str:
     if isinstance(exc, SystemExit):
         return f"sys.exit({exc.code!r})"
@@ -287,8 +436,6 @@ def _short(exc: BaseException) -> str:
 def _build(source: PolicySource, env: Any) -> tuple[Any, dict[str, Any]]:
     """The policy of ``source`` for ``env`` (in the worker), with what identifies it."""
     if source.kind == "factory":
-        from leaderboards.submit import module_provenance
-
         module, factory = load_module_attr(source.target)
         try:
             policy = factory(env)
@@ -296,8 +443,6 @@ def _build(source: PolicySource, env: Any) -> tuple[Any, dict[str, Any]]:
             msg = f"--policy {source.target!r}: the factory raised {_short(exc)}"
             raise ValueError(msg) from exc
         return policy, {"policy": source.target, **module_provenance(module)}
-    from leaderboards.submit import load_model
-
     return load_model(source.kind, source.target, source.algo, source.trust, env)
 
 
