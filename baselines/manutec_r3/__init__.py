@@ -10,8 +10,9 @@
 - :mod:`~baselines.manutec_r3.tracking`: :class:`TrackingController` (computed torque on the
   Pinocchio model around a :class:`ReferenceTrajectory`) and :func:`make_tracking_controller`;
 - :mod:`~baselines.manutec_r3.episode_optimum`: :func:`episode_references`, the per-episode
-  optimum of the leaderboard (MinTime: the fewest control steps, :func:`min_time_controls`;
-  its solve path of the certifier, :func:`certify_min_time`);
+  optimum of the leaderboard (MinTime: the fewest control steps, :func:`min_time_controls`,
+  with :func:`min_time_certificate` that one step fewer cannot reach the target; its solve path
+  of the certifier, :func:`certify_min_time`);
 - :mod:`~baselines.manutec_r3.builders`: the leaderboard's builders
   :func:`build_tracking`, :func:`build_replay_closed_form` (each ``(env) -> policy``).
 
@@ -22,10 +23,13 @@ Controllers follow the leaderboard interface (``name``, ``reset(seed)``, ``predi
 
 from baselines.manutec_r3.builders import build_replay_closed_form, build_tracking
 from baselines.manutec_r3.episode_optimum import (
+    MIN_TIME_CERTIFICATE_MARGIN,
     MIN_TIME_FREE_INTERVALS,
     MIN_TIME_PROBE_ITER,
-    MIN_TIME_PROBE_WINDOW,
+    MinTimeCertificate,
+    MinTimeEpisodeOptimum,
     episode_references,
+    min_time_certificate,
     min_time_controls,
 )
 from baselines.manutec_r3.open_loop import (
@@ -65,13 +69,15 @@ from ocp_envs.plants.manutec_r3.parameters import START, TARGET
 
 __all__ = [
     "DYNAMICS",
+    "MIN_TIME_CERTIFICATE_MARGIN",
     "MIN_TIME_FREE_INTERVALS",
     "MIN_TIME_PROBE_ITER",
-    "MIN_TIME_PROBE_WINDOW",
     "REFERENCE_MARGIN",
     "START",
     "TARGET",
     "TASKS",
+    "MinTimeCertificate",
+    "MinTimeEpisodeOptimum",
     "ReferenceTrajectory",
     "ReplayController",
     "Result",
@@ -85,6 +91,7 @@ __all__ = [
     "make_problem",
     "make_replay_controller",
     "make_tracking_controller",
+    "min_time_certificate",
     "min_time_controls",
     "payload_acceleration_function",
     "plan_for_env",

@@ -28,7 +28,8 @@ SUITE = Suite(
     references=per_episode(
         episode_references,
         "optimum of each episode on the env's map (MinTime: fewest steps to the target, "
-        "Pinocchio model), replayed in MuJoCo",
+        "Pinocchio model, with K - 1 proved unreachable by the free-step-length bound, a local "
+        "NLP), replayed in MuJoCo",
     ),
     # scored at the defaults: the benchmark of docs/models/manutec_r3.md §Tasks (payload 0 kg,
     # success tolerance 0.01 rad, 5 ms control interval), 106 ... 300 steps an episode
