@@ -10,13 +10,15 @@ warm-up (a warm-up would only fill a cache that every call empties). A round cos
 (every env's solve, one after the other), so the default is one round; ``--rounds`` adds
 more.
 
-- Leaderboard cases: every registered env with the leaderboard's arguments
-  (``leaderboards.suites.suite_for(env_id).kwargs(env_id)``: the rig's sine at 1 s, the seismic
-  record at 2 s, the defaults elsewhere).
-- Longer cases (``--no-extra`` skips them): the rig's sine at its default 5 s and at
-  ``duration=0.2``, the seismic record at its default 10 s (it stops at the time limit), the
-  robot with a 15 kg payload (infeasible), the batch reactor with ``p1=1e300`` (not certified,
-  with the reason).
+- Leaderboard cases: every registered env at its defaults, ``ocp-envs solve ENV`` with no
+  ``--arg`` (the leaderboard scores ``gym.make(id)``: the rig's sine at 1 s, the seismic record
+  at 2 s, the truck at 1 s with one RK4 substep, ...).
+- Longer cases (``--no-extra`` skips them): the long configurations of the registered ids,
+  the rig's sine and its 10 ms variant over the seed's 5 s (``duration=5.0``), the seismic
+  record at 10 s (``duration=10.0``; it stopped at the time limit when it was the default), the
+  truck over 5 s at 15 substeps (``duration=5.0, substeps=15``, its former default) and at 1
+  substep (``duration=5.0``); and the sine at ``duration=0.2``, the robot with a 15 kg payload
+  (infeasible), the batch reactor with ``p1=1e300`` (not certified, with the reason).
 
 The project's limits: ``--time-limit`` bounds the whole solve, checks included (the main solve
 may use 75 % of it, the checks the rest; the transcriptions' Ipopt solves stop themselves, the
@@ -25,8 +27,8 @@ killed at the limit plus a grace of max(10 s, 10 % of the limit) if a phase cann
 itself. ``--max-iter N`` passes the iteration limit of each optimisation solve to every case
 (default: none, the solvers' own).
 
-Targets: with the leaderboard's arguments every env certified (exit status 0) in under 2
-minutes on 2 cores (issue 9, section 4); every longer case returns within the time limit plus
+Targets: at its defaults every env certified (exit status 0) in under 2 minutes on 2 cores
+(issue 9, section 4); every longer case returns within the time limit plus
 its grace; with ``--max-iter N``, every case's main solve at most ``N`` iterations.
 
     .venv/bin/python benchmarks/solve_all.py [--time-limit 120] [--max-iter N] [--rounds 1]
@@ -48,16 +50,20 @@ from pathlib import Path
 
 from harness import Report, Series, interleave, use_local_cache
 
-from leaderboards.suites import suite_for
 from ocp_envs.registry import env_ids
 
 EXTRA: tuple[tuple[str, dict], ...] = (
-    ("ocp_envs/HydraulicRigSine-v0", {}),
+    ("ocp_envs/HydraulicRigSine-v0", {"duration": 5.0}),
+    ("ocp_envs/HydraulicRigSine10ms-v0", {"duration": 5.0}),
     ("ocp_envs/HydraulicRigSine-v0", {"duration": 0.2}),
-    ("ocp_envs/HydraulicRigSeismic-v0", {}),
+    ("ocp_envs/HydraulicRigSeismic-v0", {"duration": 10.0}),
+    ("ocp_envs/TruckRideComfort-v0", {"duration": 5.0}),
+    ("ocp_envs/TruckRideComfort-v0", {"duration": 5.0, "substeps": 15}),
     ("ocp_envs/ManutecR3MinEnergy-v0", {"payload": 15}),
     ("ocp_envs/BatchReactor-v0", {"p1": 1e300}),
 )
+"""The longer cases: the long configurations of the registered ids (the literature 5 s sine,
+the 10 s seismic record, the truck's former default 5 s at 15 substeps) and the edge cases."""
 LEADERBOARD_LIMIT = 120.0
 """Seconds: the target of every leaderboard case (issue 9), whatever ``--time-limit`` is."""
 
@@ -114,7 +120,7 @@ def main() -> None:
     ap.add_argument("--time-limit", type=float, default=120.0)
     ap.add_argument("--max-iter", type=int, help="iteration limit of each solve (default: none)")
     ap.add_argument("--rounds", type=int, default=1)
-    ap.add_argument("--no-extra", action="store_true", help="only the leaderboard's arguments")
+    ap.add_argument("--no-extra", action="store_true", help="only the defaults of every id")
     ap.add_argument("--envs", default="", help="comma-separated env ids (default: all)")
     opts = ap.parse_args()
     root = use_local_cache("solve_all")
@@ -123,7 +129,7 @@ def main() -> None:
     unknown = sorted(set(envs) - set(env_ids()))
     if unknown:
         raise SystemExit(f"--envs: unknown env id(s) {unknown}")
-    cases = [(e, suite_for(e).kwargs(e), "leaderboard") for e in envs]
+    cases: list[tuple[str, dict, str]] = [(e, {}, "leaderboard") for e in envs]  # defaults
     if not opts.no_extra:
         cases += [(e, kw, "longer") for e, kw in EXTRA if e in envs]
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")

@@ -37,17 +37,18 @@ ENVS: tuple[EnvInfo, ...] = (
         id="ocp_envs/HydraulicRigSine-v0",
         entry_point="ocp_envs.plants.hydraulic_rig.env:HydraulicRigSineEnv",
         summary="seismic test rig, electro-hydraulic actuator: track 50 mm 1 Hz sine at 1 kHz",
-        reference="J* = 0.02179830 mm^2 s (5 s); P-loop 200 V/m: amplitude ratio 0.966, max "
-        "error 8.5 mm (docs/models/hydraulic_rig.md §Reference values)",
-        certified=0.02179829716,
+        reference="J* = 0.01536229 mm^2 s (1 s, the default); the seed's 5 s run, duration=5.0: "
+        "J* = 0.02179830, P-loop 200 V/m amplitude ratio 0.966, max error 8.5 mm "
+        "(docs/models/hydraulic_rig.md §Reference values)",
+        certified=0.01536229338,
     ),
     EnvInfo(
         id="ocp_envs/HydraulicRigSine10ms-v0",
         entry_point="ocp_envs.plants.hydraulic_rig.env:HydraulicRigSineEnv",
         summary="HydraulicRigSine-v0 with each action held 10 ms (100 Hz control, 1 kHz plant)",
-        reference="J* = 0.05568300 mm^2 s (5 s, controls held 10 ms; 2.55 x the 1 ms env's "
-        "0.02179830)",
-        certified=0.05568300114,
+        reference="J* = 0.04905909 mm^2 s (1 s, controls held 10 ms; 3.19 x the 1 ms env's "
+        "0.01536229); 5 s, duration=5.0: 0.05568300",
+        certified=0.04905908972,
         kwargs=(("action_hold", 10),),
         variant_of="ocp_envs/HydraulicRigSine-v0",
     ),
@@ -55,7 +56,8 @@ ENVS: tuple[EnvInfo, ...] = (
         id="ocp_envs/HydraulicRigSeismic-v0",
         entry_point="ocp_envs.plants.hydraulic_rig.env:HydraulicRigSeismicEnv",
         summary="seismic test rig with Bouc-Wen isolator: track earthquake-like records at 1 kHz",
-        reference="per-record optimum (ocp-envs solve --seed S; no published value)",
+        reference="per-record optimum (2 s records by default, duration=10.0 for 10 s; "
+        "ocp-envs solve --seed S; no published value)",
     ),
     EnvInfo(
         id="ocp_envs/ManutecR3MinEnergy-v0",
@@ -91,7 +93,8 @@ ENVS: tuple[EnvInfo, ...] = (
         entry_point="ocp_envs.plants.truck.env:TruckRideComfortEnv",
         summary="planar truck, seat actuator: minimise the ISO 2631-1 W_k-weighted seat "
         "acceleration on a random ISO 8608 road, seat travel <= 0.08 m",
-        reference="per-episode optimum (random road per episode; no published value); passive "
+        reference="per-episode optimum (random road per episode, 1 s at 1 RK4 substep by "
+        "default, duration=5.0, substeps=15 the former default; no published value); passive "
         "truck over the bump at 10 m/s, 0-3 s: RMS a_seat 0.63 m/s^2, max 1.65 m/s^2 "
         "(docs/models/truck.md §Reference values)",
     ),

@@ -20,7 +20,8 @@ import pytest
 from baselines.actions import project
 from baselines.manutec_r3 import ReplayController
 from baselines.replay import OpenLoopPolicy, SeedReplayPolicy
-from leaderboards.entries import EntryContext, entries_for
+from leaderboards.entries import EntryContext
+from leaderboards.suites import entries_for
 from ocp_envs.registry import env_ids
 
 # short episodes: the check is per step, the length only costs time

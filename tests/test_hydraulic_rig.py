@@ -30,6 +30,7 @@ from ocp_envs.registry import env_ids
 SINE = "ocp_envs/HydraulicRigSine-v0"
 SEISMIC = "ocp_envs/HydraulicRigSeismic-v0"
 A = 0.05  # m, the default sine amplitude
+LITERATURE = {"duration": 5.0}  # the seed's 5 s run (the default is the scored 1 s period)
 T_TRANSIENT = 2.0  # s: "after the transient" = the last 3 of the 5 periods
 
 
@@ -71,8 +72,8 @@ def assert_bounds(xs, us, infos):
 
 @pytest.fixture(scope="module")
 def sine_runs():
-    """P-loop (with the EKF identification on it), FF+FB and NMPC on the default sine."""
-    env = gym.make(SINE)
+    """P-loop (with the EKF identification on it), FF+FB and NMPC on the seed's 5 s sine."""
+    env = gym.make(SINE, **LITERATURE)
     ident = IdentifyingPolicy(ProportionalLoop())
     out = {"p": rollout(env, ident), "ident": ident}
     out["ff"] = rollout(env, build_ff_fb(env))
@@ -210,9 +211,9 @@ def test_bounds_of_the_action_are_respected_when_saturating():
 def test_smoothed_and_exact_models_agree():
     """Documented tolerance: closed-loop positions within 0.1 mm over the 5 s sine (the P-loop's
     error is 8.5 mm), episode metrics within 0.02 mm."""
-    env = gym.make(SINE)
+    env = gym.make(SINE, **LITERATURE)
     ms = hydraulic_rig_model(smooth=True)
-    env_s = HydraulicRigEnv(ms, sine_task(ms), 20)
+    env_s = HydraulicRigEnv(ms, sine_task(ms, **LITERATURE), 20)
     for pol in (ProportionalLoop(), build_ff_fb(env)):
         xa, _, _, ia = rollout(env, pol)
         xb, _, _, ib = rollout(env_s, pol)
@@ -274,8 +275,9 @@ def test_certified_optimum_is_below_every_controller():
 @pytest.mark.parametrize("env_id", [SINE, "ocp_envs/HydraulicRigSine10ms-v0"])
 def test_the_registrys_certified_value_is_the_default_episodes_optimum(env_id):
     """``ocp-envs list``, the README, the docstring and docs/models/hydraulic_rig.md state one
-    J* for the default 5 s sine (1 ms control, and each action held 10 ms): the episode NLP's
-    optimum on the env's own map, replayed in the env (its objective is the replayed one)."""
+    J* for the default 1 s sine (1 ms control, and each action held 10 ms; the configuration the
+    leaderboard scores): the episode NLP's optimum on the env's own map, replayed in the env
+    (its objective is the replayed one)."""
     from baselines.hydraulic_rig import episode_references
     from ocp_envs.registry import get_info
 
@@ -293,8 +295,8 @@ def test_seismic_records_stay_within_limits():
         assert np.max(np.abs(v)) <= 0.5 + 1e-9
         assert np.max(np.abs(a)) <= 9.81 + 1e-6
         assert d[0] == 0.0 and abs(d[-1]) < 1e-12 and abs(v[0]) < 1e-3
-    # fixed: the same record every episode and every time
-    env = gym.make(SEISMIC, record=3)
+    # fixed: the same record every episode and every time (the 10 s records, duration=10.0)
+    env = gym.make(SEISMIC, record=3, duration=10.0)
     env.reset(seed=0)
     r0 = env.unwrapped.reference_grid
     env.reset(seed=1)
@@ -336,7 +338,7 @@ def test_controller_arguments_are_checked():
     with pytest.raises(ValueError, match="horizon = 0"):
         TrackingNMPC(horizon=0)
     with pytest.raises(ValueError, match="max_steps = 2000"):
-        certified_optimum(gym.make(SINE))
+        certified_optimum(gym.make(SINE, **LITERATURE))
     with pytest.raises(ValueError, match="gain = -1"):
         ProportionalLoop(gain=-1)
     with pytest.raises(ValueError, match="parameter 'm'"):

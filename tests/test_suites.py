@@ -7,9 +7,16 @@ import numpy as np
 import pytest
 
 from baselines.replay import SeedReplayPolicy
-from leaderboards.entries import entries_for, get_entry
 from leaderboards.metrics import scores
-from leaderboards.suites import all_suites, batch_reactor, default_env_ids, hydraulic_rig, suite_for
+from leaderboards.suites import (
+    all_suites,
+    batch_reactor,
+    default_env_ids,
+    entries_for,
+    get_entry,
+    hydraulic_rig,
+    suite_for,
+)
 from ocp_envs.registry import env_ids
 
 
@@ -30,7 +37,7 @@ def test_plant_entries_replace_the_generic_ocp_ones():
     robot = entries_for("ocp_envs/ManutecR3MinEnergy-v0")
     assert {"tracking", "replay-closed-form"} <= set(robot)
     assert suite_for("ocp_envs/BatchReactor-v0") is batch_reactor.SUITE
-    assert suite_for(hydraulic_rig.SINE).kwargs(hydraulic_rig.SINE) == {"duration": 1.0}
+    assert suite_for(hydraulic_rig.SINE) is hydraulic_rig.SUITE
 
 
 def test_every_registered_env_is_in_exactly_one_suite_and_its_arguments_are_valid():
@@ -42,16 +49,11 @@ def test_every_registered_env_is_in_exactly_one_suite_and_its_arguments_are_vali
     assert sorted(default_env_ids()) == sorted(env_ids())
     for suite in all_suites():
         for env_id in suite.env_ids:
-            kw = suite.kwargs(env_id)
             robust = suite.robust(env_id)
             assert robust, (env_id, "every env has a robustness split")
-            env = gym.make(env_id, **kw, **robust)  # valid with the robust split on top
+            env = gym.make(env_id, **robust)  # valid with the robust split on top
             env.reset(seed=1000)
             env.close()
-    rig = hydraulic_rig.SUITE
-    for env_id, kw in rig.env_kwargs.items():
-        env = gym.make(env_id, **kw)
-        assert env.unwrapped.problem.task.n_steps == round(kw["duration"] / 1e-3)
 
 
 def test_a_suite_refuses_repeated_entries_and_stray_env_arguments():

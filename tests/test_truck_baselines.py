@@ -24,11 +24,12 @@ from leaderboards.suites import truck
 
 RIDE = "ocp_envs/TruckRideComfort-v0"
 SEEDS = (0, 1, 2)
+FORMER = {"duration": 5.0, "substeps": 15}  # the former defaults (docs/models/truck.md's 5 s)
 BUILDERS = (build_passive, build_skyhook, build_preview_lqr, build_preview_nmpc)
 
 
 def test_skyhook_beats_the_passive_seat_on_several_default_roads():
-    env = gym.make(RIDE)
+    env = gym.make(RIDE, **FORMER)
     sky = build_skyhook(env)
     for seed in SEEDS:
         j_passive, v_passive = episode_cost(env, Passive(), seed)
@@ -76,7 +77,7 @@ def test_every_truck_controller_acts_inside_the_bounds(split):
 
 
 def test_the_per_episode_reference_is_below_every_controller():
-    kw = {"duration": 0.2, "substeps": 1}  # the suite's 1 s costs ~76 s per seed
+    kw = {"duration": 0.2}  # the default 1 s costs ~40 s per seed
     seeds = [1000, 1001]
     refs, summary = truck.SUITE.references(RIDE, kw, seeds)
     assert summary["per_episode"]

@@ -36,8 +36,9 @@ def _run(env: gym.Env, action: float, seed: int = 0) -> tuple[list, float, dict]
             return out, ret, info
 
 
-def test_passive_bump_gives_the_reference_rms_and_peak():
-    env = gym.make(ENV_ID, road="bump", speed=10.0, duration=3.0, weighting=None)
+@pytest.mark.parametrize("substeps", [1, 15])  # the default, and the accurate simulation
+def test_passive_bump_gives_the_reference_rms_and_peak(substeps):
+    env = gym.make(ENV_ID, road="bump", speed=10.0, duration=3.0, weighting=None, substeps=substeps)
     obs, ret, info = _run(env, 0.0)
     a_seat = np.array(obs)[:, 0]
     rms = math.sqrt(info["objective"] / 3.0)
@@ -49,20 +50,16 @@ def test_passive_bump_gives_the_reference_rms_and_peak():
     assert info["l1_violation"] == 0.0 and ret == pytest.approx(-info["objective"], rel=1e-12)
 
 
-def test_simulator_against_radau_on_the_passive_bump():
-    """The env's map (RK4, default substeps) against Radau at rtol 1e-10 on the same input
-    (the wheel inputs on the 1 ms grid, linear in between; Radau restarted at every grid point
-    where the road moves): every state within 1e-6 of its largest value (measured 6.3e-7)."""
+@pytest.fixture(scope="module")
+def radau_bump():
+    """The passive bump at 10 m/s, 0-2 s, by Radau at rtol 1e-10 on the env's input (the wheel
+    inputs on the 1 ms grid, linear in between; Radau restarted at every grid point where the
+    road moves): ``(T, model, states on the 1 ms grid)``."""
     T = 2.0
     env = gym.make(ENV_ID, road="bump", speed=10.0, duration=T).unwrapped
     m, p, dt, n = env.problem.model, env.problem.p, env.problem.dt, env.problem.task.n_steps
     env.reset(seed=0)
     W = env.road_grid
-    X = [env.state]
-    for _ in range(n):
-        env.step(np.zeros(1))
-        X.append(env.state)
-    X = np.array(X)
     jac = ca.Function(
         "truck_dfdx", [m.x, m.u, m.w, m.p], [ca.jacobian(m.rhs_expr(m.x, m.u, m.w, m.p), m.x)]
     )
@@ -72,7 +69,7 @@ def test_simulator_against_radau_on_the_passive_bump():
         f = t / dt - k
         return (1 - f) * W[k] + f * W[k + 1]
 
-    R = np.zeros_like(X)
+    R = np.zeros((n + 1, m.nx))
     x, k = np.zeros(m.nx), 0
     while k < n:
         b = k + 1
@@ -91,8 +88,27 @@ def test_simulator_against_radau_on_the_passive_bump():
         assert sol.success, sol.message
         R[k + 1 : b + 1] = sol.y.T
         x, k = sol.y[:, -1], b
-    rel = np.max(np.abs(X - R), axis=0) / np.max(np.abs(R), axis=0)
-    assert rel.max() < 1e-6, dict(zip(m.state_names, rel, strict=True))
+    return T, m, R
+
+
+@pytest.mark.parametrize(
+    ("substeps", "bound"),
+    [(1, 2e-4), (15, 1e-6)],  # measured 1.4e-4 (the default) and 6.3e-7 (docs/models/truck.md)
+)
+def test_simulator_against_radau_on_the_passive_bump(radau_bump, substeps, bound):
+    """The env's map (RK4 at ``substeps``) against Radau on the same input: every state within
+    ``bound`` of its largest value (docs/models/truck.md §Env: 1.4e-4 at the default 1 substep,
+    6.3e-7 at 15)."""
+    T, m, R = radau_bump
+    env = gym.make(ENV_ID, road="bump", speed=10.0, duration=T, substeps=substeps).unwrapped
+    env.reset(seed=0)
+    X = [env.state]
+    for _ in range(env.problem.task.n_steps):
+        env.step(np.zeros(1))
+        X.append(env.state)
+    rel = np.max(np.abs(np.array(X) - R), axis=0) / np.max(np.abs(R), axis=0)
+    print(f"substeps {substeps}: largest relative state error {rel.max():.2g}")
+    assert rel.max() < bound, dict(zip(m.state_names, rel, strict=True))
 
 
 @pytest.mark.parametrize("frequency", [1.0, 4.0, 8.0])

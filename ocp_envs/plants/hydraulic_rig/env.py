@@ -198,7 +198,7 @@ class HydraulicRigSineEnv(HydraulicRigEnv):
         + """
     ## Arguments
     ```python
-    gym.make("ocp_envs/HydraulicRigSine-v0", amplitude=0.05, frequency=1.0, duration=5.0,
+    gym.make("ocp_envs/HydraulicRigSine-v0", amplitude=0.05, frequency=1.0, duration=1.0,
              preview_steps=20, measurement_noise=0.0, parameter_perturbation=0.0, substeps=4)
     ```
 
@@ -206,7 +206,7 @@ class HydraulicRigSineEnv(HydraulicRigEnv):
     |----------|---------|---------|---------|
     | ``amplitude`` | 0.05 | (0, 0.2] m | sine amplitude |
     | ``frequency`` | 1.0 | (0, 20] Hz, with amplitude * 2 pi frequency <= 2.2 m/s | |
-    | ``duration`` | 5.0 | (0, 600] s, whole ms | episode length |
+    | ``duration`` | 1.0 | (0, 600] s, whole ms | episode length (literature run: 5.0) |
     | ``preview_steps`` | 20 | integer 0 ... 1000 | reference preview length (1 ms apart) |
     | ``measurement_noise`` | 0 | [0, 100] | multiple of the nominal sensor noise |
     | ``parameter_perturbation`` | 0 | [0, 0.5] | relative half-width of the perturbation |
@@ -215,19 +215,37 @@ class HydraulicRigSineEnv(HydraulicRigEnv):
     | ``action_hold`` | 1 | integer dividing the episode's steps | 1 ms plant steps per action |
     | ``render_mode`` | None | None, ``"rgb_array"`` | plot of the episode (``y``, ``y_ref``, ...) |
 
+    The registered defaults are the configuration the leaderboard scores
+    (``leaderboards/suites/hydraulic_rig.py`` makes the env with ``gym.make(id)``): an agent
+    trained on ``gym.make("ocp_envs/HydraulicRigSine-v0")`` is scored on that same task.
+    ``duration = 1.0`` s (1000 steps) is one full period of the seed's 50 mm / 1 Hz test
+    signal, with the breakaway from rest (the stick-slip transient, where the controllers differ
+    most) and both reversals of the motion; the seed's 5 s run (``duration=5.0``) repeats the
+    same period four more times, and its optimum takes several times as long to certify
+    (BENCHMARKS.md, ``benchmarks/solve_all.py``). Every seed of the nominal sine is the same
+    episode (one optimum); the robustness split's perturbed plants have one each.
+
     ## Reference values
-    docs/models/hydraulic_rig.md §Reference values [V], reproduced by
-    ``tests/test_hydraulic_rig.py``: the proportional loop
-    ``u = 200 (y_ref - y)`` V/m tracks the default sine with amplitude ratio 0.966 and max
-    error 8.5 mm after the transient (max speed 0.31 m/s, max force 43 kN); an EKF on that loop
+    Certified optimum (``ocp-envs solve``, the registry's ``certified``; the episode NLP on the
+    env's own map, replayed in the env) of the default 1 s sine: J* = 0.01536229338 mm^2 s; with
+    ``action_hold=10`` (``HydraulicRigSine10ms-v0``) J* = 0.04905908972 mm^2 s. The seed's 5 s run,
+    ``duration=5.0``: J* = 0.02179830 mm^2 s (1 ms control) and 0.05568300 mm^2 s
+    (held 10 ms).
+
+    docs/models/hydraulic_rig.md §Reference values [V], on the 5 s run (``duration=5.0``),
+    reproduced by ``tests/test_hydraulic_rig.py``: the proportional loop
+    ``u = 200 (y_ref - y)`` V/m tracks the sine with amplitude ratio 0.966 and max error
+    8.5 mm after the 2 s transient (max speed 0.31 m/s, max force 43 kN); an EKF on that loop
     identifies ``G(s) = k / (tau s + 1)`` with k = 1.00, tau = 28-29 ms. The controllers of
-    ``baselines/hydraulic_rig/`` and their scores are in BENCHMARKS.md. Certified optimum of
-    the default 5 s: J* = 0.02179830 mm^2 s; with ``action_hold=10``
-    (``HydraulicRigSine10ms-v0``) J* = 0.05568300 mm^2 s (``ocp-envs solve``).
+    ``baselines/hydraulic_rig/`` and their scores are in BENCHMARKS.md and the leaderboard.
 
     ## Version History
     - v0: initial release; ``action_hold`` added (each action held for several 1 ms plant
       steps; the default 1 is the released env).
+    - v0, 2026-12-25: default ``duration`` 1 s (was 5 s), the configuration the leaderboard
+      scores (it scored ``duration=1.0`` before, while ``gym.make(id)`` gave 5 s); the
+      literature 5 s run is ``duration=5.0`` with J* = 0.02179830 mm^2 s (held 10 ms:
+      0.05568300).
     """
     )
 
@@ -235,7 +253,7 @@ class HydraulicRigSineEnv(HydraulicRigEnv):
         self,
         amplitude: float = 0.05,
         frequency: float = 1.0,
-        duration: float = 5.0,
+        duration: float = 1.0,
         preview_steps: int = 20,
         measurement_noise: float = 0.0,
         parameter_perturbation: float = 0.0,
@@ -279,14 +297,14 @@ class HydraulicRigSeismicEnv(HydraulicRigEnv):
         + """
     ## Arguments
     ```python
-    gym.make("ocp_envs/HydraulicRigSeismic-v0", duration=10.0, peak_displacement=0.1,
+    gym.make("ocp_envs/HydraulicRigSeismic-v0", duration=2.0, peak_displacement=0.1,
              peak_velocity=0.5, record=None, preview_steps=20, measurement_noise=0.0,
              parameter_perturbation=0.0, specimen=True, substeps=4)
     ```
 
     | Argument | Default | Allowed | Meaning |
     |----------|---------|---------|---------|
-    | ``duration`` | 10.0 | [2, 600] s, whole ms | record and episode length |
+    | ``duration`` | 2.0 | [2, 600] s, whole ms | record and episode length |
     | ``peak_displacement`` | 0.1 | (0, 0.18] m | displacement limit of the record (stroke 0.2) |
     | ``peak_velocity`` | 0.5 | (0, 2.0] m/s | speed limit of the record (rig: 2.2 m/s) |
     | ``record`` | None | None or 0 ... 9 | fixed evaluation record, or random per episode |
@@ -299,18 +317,36 @@ class HydraulicRigSeismicEnv(HydraulicRigEnv):
     | ``action_hold`` | 1 | integer dividing the episode's steps | 1 ms plant steps per action |
     | ``render_mode`` | None | None, ``"rgb_array"`` | plot of the episode (``y``, ``y_ref``, ...) |
 
+    The registered defaults are the configuration the leaderboard scores
+    (``leaderboards/suites/hydraulic_rig.py`` makes the env with ``gym.make(id)``).
+    ``duration = 2.0`` s (2000 steps) is the env's shortest record, and a complete one: rise,
+    strong motion at 0.5 s, taper, back to rest, scaled to the same displacement, speed and
+    acceleration limits as longer records. With ``record=None`` each seed draws its own record
+    (every evaluation seed is a new reference, and RL training sees fresh records per
+    episode), so every seed needs its own optimum; at 2 s one certifies within the default
+    time limit of ``ocp-envs solve`` (2 minutes), a 10 s record (``duration=10.0``) does not
+    (BENCHMARKS.md, ``benchmarks/solve_all.py``). A record depends on ``duration`` (its
+    envelope is scaled to the record): the 2 s record of a seed is not the first 2 s of its
+    10 s record.
+
     ## Reference values
-    No published value; the per-episode optima and the scores of the controllers of
-    ``baselines/hydraulic_rig/`` are in ``leaderboards/quick/README.md`` (``make leaderboard``).
+    No published value and no single ``J*``: the optimum is per record (``ocp-envs solve
+    ocp_envs/HydraulicRigSeismic-v0 --seed S``, the leaderboard's reference per evaluation
+    seed); the per-episode optima and the scores of the controllers of ``baselines/hydraulic_rig/``
+    are in ``leaderboards/quick/README.md`` (``make leaderboard``). Seed 0 of the default: J* =
+    0.001609090914 mm^2 s.
 
     ## Version History
     - v0: initial release; ``action_hold`` added (the default 1 is the released env).
+    - v0, 2026-12-25: default ``duration`` 2 s (was 10 s), the configuration the leaderboard
+      scores (it scored ``duration=2.0`` before, while ``gym.make(id)`` gave 10 s); the 10 s
+      records are ``duration=10.0`` (per-record optima, no single value).
     """
     )
 
     def __init__(
         self,
-        duration: float = 10.0,
+        duration: float = 2.0,
         peak_displacement: float = 0.1,
         peak_velocity: float = 0.5,
         record: int | None = None,

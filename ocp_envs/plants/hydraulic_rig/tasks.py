@@ -178,7 +178,7 @@ def sine_task(
     model: PlantModel,
     amplitude: float = 0.05,
     frequency: float = 1.0,
-    duration: float = 5.0,
+    duration: float = 1.0,
     preview_steps: int = 20,
     measurement_noise: float = 0.0,
     parameter_perturbation: float = 0.0,
@@ -209,7 +209,7 @@ def sine_task(
 
 def seismic_task(
     model: PlantModel,
-    duration: float = 10.0,
+    duration: float = 2.0,
     peak_displacement: float = 0.1,
     peak_velocity: float = 0.5,
     record: int | None = None,

@@ -36,7 +36,7 @@ class TruckRideComfortEnv(OCPEnv):
     vertical acceleration small (ISO 2631-1) while the seat stays inside its rattle space,
     ``|seat travel| <= 0.08 m``. The truck drives at ``speed`` over a random ISO 8608 road of
     class ``road_class``, a fresh one each episode drawn from the episode's seed (default:
-    class B at 20 m/s, 5 s), or over the canonical cosine bump (0.05 m high, 1 m long, 5 m
+    class B at 20 m/s, 1 s), or over the canonical cosine bump (0.05 m high, 1 m long, 5 m
     ahead at the start; ``road="bump"``). The controller sees the road ahead of the front
     wheel (a preview, as from a look-ahead sensor). The plant state is the truck's 22 states
     and, with ``weighting="Wk"``, the six ``W_k`` filter states (28).
@@ -85,8 +85,8 @@ class TruckRideComfortEnv(OCPEnv):
     ``seat_travel_min``, m) and the model's state bounds (docs/models/truck.md §Bounds), and
     ``rho = 1e4`` (m/s^2)^2 s per m s (``constraint_penalty=``; the constraints are inactive at
     the optimum, multipliers below 1e-9, so any positive weight is exact; 1 cm beyond the rattle
-    space for 0.1 s costs 10, 15-25 times the passive truck's ``J`` on the default road:
-    docs/models/truck.md §Env), so ``sum(rewards) = -info["objective"] - rho
+    space for 0.1 s costs 10, 90-240 times the passive truck's ``J`` on the default road, 15-25
+    times over 5 s: docs/models/truck.md §Env), so ``sum(rewards) = -info["objective"] - rho
     info["l1_violation"]`` exactly: ``-J`` for an episode inside the rattle space. At the end
     ``info["rms"]`` is ``sqrt(J / duration)`` [m/s^2].
 
@@ -111,20 +111,25 @@ class TruckRideComfortEnv(OCPEnv):
     no end stops).
 
     ## Simulation
-    RK4 with ``substeps`` (default 15, 1/15 ms) per 1 ms control interval, the force held,
-    the wheel inputs sampled on the 1 ms grid and linear in between. Against scipy's Radau at
-    ``rtol = 1e-10`` on the same input (the passive bump at 10 m/s, 0-3 s) every state's
-    largest error is below 6.3e-7 of its largest value (10 substeps: 1.6e-6; 20: 2.6e-7;
-    the dampers' and tyres' kinks keep RK4 below its fourth order), ``tests/test_truck_env.py``
-    and docs/models/truck.md §Env. The step (all substeps, the objective, the constraints, the
-    observation) is compiled to C once and cached (``jit=None``: when a C compiler is found;
-    ``jit=False``: CasADi's virtual machine, slower per step).
+    RK4 with ``substeps`` (default 1: one RK4 step of 1 ms) per 1 ms control interval, the
+    force held, the wheel inputs sampled on the 1 ms grid and linear in between. The env is its
+    own discrete map: the objective, the optimum ``J*`` and every controller's ``J`` are those
+    of this map, whatever its distance to the continuous truck. Against scipy's Radau at
+    ``rtol = 1e-10`` on the same input (the passive bump at 10 m/s, 0-3 s), the largest error of
+    each state relative to its largest value is 1.4e-4 at the default 1 substep (the chassis
+    heave rate; 2 substeps: 1.2e-5, 4: 4.8e-6) and 6.3e-7 at 15 substeps (10: 1.6e-6; 20:
+    2.6e-7; the dampers' and tyres' kinks keep RK4 below its fourth order): ``substeps=15`` is
+    the accurate simulation of the truck (``tests/test_truck_env.py``, docs/models/truck.md
+    §Env); the passive bump's ``J`` differs by 7.5e-5 relative between the two. The step (all
+    substeps, the objective, the constraints, the observation) is compiled to C once and cached
+    (``jit=None``: when a C compiler is found; ``jit=False``: CasADi's virtual machine, slower
+    per step).
 
     ## Arguments
     ```python
     gym.make("ocp_envs/TruckRideComfort-v0", road="iso8608", road_class="B", speed=20.0,
-             duration=5.0, weighting="Wk", preview_steps=100, measurement_noise=0.0,
-             parameter_perturbation=0.0, substeps=15, jit=None)
+             duration=1.0, weighting="Wk", preview_steps=100, measurement_noise=0.0,
+             parameter_perturbation=0.0, substeps=1, jit=None)
     ```
 
     | Argument | Default | Allowed | Meaning |
@@ -132,27 +137,48 @@ class TruckRideComfortEnv(OCPEnv):
     | ``road`` | ``"iso8608"`` | ``"iso8608"``, ``"bump"`` | random road per episode, or the bump |
     | ``road_class`` | ``"B"`` | ``"A"`` ... ``"D"`` | ISO 8608 class (``"iso8608"`` only) |
     | ``speed`` | 20.0 | [10, 25] m/s (``"iso8608"``), (0, 40] (``"bump"``) | constant speed |
-    | ``duration`` | 5.0 | (0, 60] s, whole ms | episode length |
+    | ``duration`` | 1.0 | (0, 60] s, whole ms | episode length (long run: 5.0) |
     | ``weighting`` | ``"Wk"`` | ``"Wk"``, None | ISO 2631-1 ``W_k``, or the plain ``a_seat`` |
     | ``preview_steps`` | 100 | integer 0 ... 1000 | road preview length (1 ms apart) |
     | ``measurement_noise`` | 0 | [0, 100] | multiple of the nominal sensor noise |
     | ``parameter_perturbation`` | 0 | [0, 0.5] | relative half-width of the perturbation |
-    | ``substeps`` | 15 | integer 1 ... 100 | RK4 substeps per 1 ms step |
+    | ``substeps`` | 1 | integer 1 ... 100 | RK4 substeps per 1 ms step (accurate: 15) |
     | ``constraint_penalty`` | 1e4 | [0, 1e12] (m/s^2)^2 s / (m s) | ``rho`` of the exact penalty |
     | ``render_mode`` | None | None, ``"rgb_array"`` | plot of the episode (heaves, ``F``) |
     | ``jit`` | None | None, False, True | the step compiled to C (None: when a compiler is found) |
     | ``action_hold`` | 1 | integer dividing the episode's steps | 1 ms plant steps per action |
 
+    The registered defaults are the configuration the leaderboard scores
+    (``leaderboards/suites/truck.py`` makes the env with ``gym.make(id)``): the default road (a
+    fresh ISO 8608 class B road per seed at 20 m/s, 100-step preview), ``duration = 1.0`` s
+    (1000 steps) and one RK4 substep per 1 ms step. Every seed is its own road, so every
+    evaluation seed needs its own optimum, a multiple-shooting NLP with exact Hessian on the
+    env's 28-state map, whose cost and memory grow with steps times substeps (BENCHMARKS.md
+    §Truck ride comfort times the 1 s and 5 s optima at 1 substep: about 40 s and 200 s on two
+    cores; at 15 substeps ``ocp-envs solve`` certifies 0.2 s in 80 s, and stops 1 s at a 100 s
+    time limit after one iteration, measured on a shared 2-core machine). 1 s at 1 substep
+    keeps ten seeds of both splits within minutes on two cores and still spans 20 m of road,
+    the rear wheel's 0.25 s lag and the seat's and cabin's 1-2 Hz modes; the scored env is the
+    same 1-substep map, so ``J*`` and the controllers' ``J`` are on one simulator. The long,
+    accurate run (the former default) is ``duration=5.0, substeps=15``.
+
     ## Reference values
     docs/models/truck.md §Reference values [V]: the passive truck (``F = 0``) over the bump at
     10 m/s, 0-3 s: RMS of ``a_seat`` 0.63 m/s^2, max 1.65 m/s^2; the env reproduces them
-    (``road="bump", speed=10, duration=3, weighting=None``: ``J = 3 * 0.632^2``,
+    (``road="bump", speed=10, duration=3, weighting=None``: ``J`` = 1.19854 at the default 1
+    substep, RMS 0.6321 m/s^2, max 1.6467 m/s^2; 1.19863 at 15 substeps;
     ``tests/test_truck_env.py``). The default configuration draws a road per episode: its
-    optimum is per episode (no published value).
+    optimum is per episode (``ocp-envs solve ocp_envs/TruckRideComfort-v0 --seed S``; no
+    published value, no single ``J*``); seed 0: J* = 2.233265995e-09 (m/s^2)^2 s; the passive
+    truck's ``J`` on seeds 0-2: 0.042, 0.047, 0.11 (5 s: 0.387, 0.722, 0.589).
 
     ## Version History
     - v0: initial release; ``action_hold`` added (each force held for several 1 ms plant
       steps; the default 1 is the released env).
+    - v0, 2026-12-25: default ``duration`` 1 s (was 5 s) and ``substeps`` 1 (was 15), the
+      configuration the leaderboard scores (it scored ``duration=1.0, substeps=1`` before,
+      while ``gym.make(id)`` gave 5 s at 15 substeps); the former default is
+      ``duration=5.0, substeps=15`` (per-episode optima, no single value).
     """
 
     def __init__(
@@ -160,7 +186,7 @@ class TruckRideComfortEnv(OCPEnv):
         road: str = "iso8608",
         road_class: str = "B",
         speed: float = 20.0,
-        duration: float = 5.0,
+        duration: float = 1.0,
         weighting: str | None = "Wk",
         preview_steps: int = 100,
         measurement_noise: float = 0.0,

@@ -53,7 +53,7 @@ from ocp_envs.plants.truck.roads import (
 )
 
 DT = 1e-3  # s, control interval
-SUBSTEPS = 15  # RK4 substeps per control interval (1/15 ms)
+SUBSTEPS = 1  # RK4 substeps per control interval (the env's default; docs/models/truck.md §Env)
 SEAT_TRAVEL_MAX = 0.08  # m, the seat's rattle space, |z_st - z_cb(5.2 m)|
 CONSTRAINT_PENALTY = 1e4
 """``rho`` of the reward's exact l1 penalty [(m/s^2)^2 s per m s]. Path violations enter as
@@ -241,7 +241,7 @@ def ride_comfort_task(
     road: str = "iso8608",
     road_class: str = "B",
     speed: float = 20.0,
-    duration: float = 5.0,
+    duration: float = 1.0,
     preview_steps: int = 100,
     measurement_noise: float = 0.0,
     parameter_perturbation: float = 0.0,
