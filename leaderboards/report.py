@@ -484,7 +484,8 @@ def _figures(
 
 
 def _reference_line(ref: dict[str, Any]) -> str:
-    """The reference of an env's table: its certified optimum, or its per-episode optima."""
+    """The reference of an env's table: its certified optimum, or its per-episode optima with
+    each episode's certification (:func:`leaderboards.suites.scored_episodes`)."""
     kwargs = ref.get("env_kwargs") or {}
     scored = f" Scored with env arguments `{kwargs}`." if kwargs else ""
     if not ref.get("per_episode"):
@@ -494,13 +495,49 @@ def _reference_line(ref: dict[str, Any]) -> str:
             f"cross-check gap {ref.get('crosscheck_gap', float('nan')):.1e}).{scored}"
         )
     js = list((ref.get("nominal") or {}).values()) or [ref.get("objective", float("nan"))]
-    return (
+    line = (
         f"reference J*: the optimum of each evaluation episode, mean {np.mean(js):.6g} "
         f"(min {np.min(js):.6g}, max {np.max(js):.6g}; {ref.get('method', '?')}; "
-        f"{ref.get('status', '?')}; robustness split: {ref.get('robust_status') or '–'}). "
-        "Where the solver did not converge, J* is the replayed value of its best iterate (a "
-        f"feasible upper bound on the optimum).{scored}"
+        f"{ref.get('status', '?')}; robustness split: {ref.get('robust_status') or '–'})."
     )
+    if "certified" in ref:
+        line += f" {_certification_line(ref)}"
+    else:  # a record of a sweep before per-episode certification
+        line += (
+            " Where the solver did not converge, J* is the replayed value of its best iterate "
+            "(a feasible upper bound on the optimum)."
+        )
+    return line + scored
+
+
+def _certification_line(ref: dict[str, Any]) -> str:
+    """Each evaluation episode's certification (✓ certified, ✗ not: J* is then an upper
+    bound) and the episodes replaced by the suite's rule
+    (:data:`leaderboards.suites.REPLACEMENT_STRIDE`)."""
+    cert = ref.get("certified") or {}
+    parts = []
+    for split, per_seed in cert.items():
+        marks = " ".join(f"{s} {'✓' if ok else '✗'}" for s, ok in per_seed.items())
+        parts.append(f"{split}: {marks}")
+    line = "Per episode (✓ certified, ✗ not: J* an upper bound there): " + "; ".join(parts) + "."
+    replaced = ref.get("replaced") or {}
+    if replaced:
+        pairs = ", ".join(f"{s} → {c}" for s, c in replaced.items())
+        line += (
+            f" Replaced by the suite's rule (the reference of the seed asked for is not "
+            f"certified on every split; the first certified seed s + j·10000 is scored "
+            f"instead): {pairs}."
+        )
+    return line
+
+
+def certified_everywhere(ref: Mapping[str, Any]) -> bool | None:
+    """Whether every episode's reference of an env record is certified on every split
+    (``None``: a record from before per-episode certification, nothing to say)."""
+    cert = ref.get("certified")
+    if cert is None:
+        return None
+    return all(ok for per_seed in cert.values() for ok in per_seed.values())
 
 
 SCALE_USE: dict[Scale, str] = {
@@ -623,6 +660,11 @@ def render(
         verified = {entry: v for (env, entry), v in labels.items() if env == env_id}
         rows = _rows(nominal, robust, verified)
         ref = refs.get(env_id, {})
+        if certified_everywhere(ref) is False:  # the row is the best known, not certified
+            for row in rows:
+                if row[1] == "certified-optimum":
+                    row[5] = f"NOT certified on every episode (upper bound); {row[5]}"
+
         scale = nominal[0].scale if nominal else "linear"
         ref_line = f"{_reference_line(ref)} Score: {scale} scale, {SCORE_FORMULAS[scale]}."
         robust_line = ""

@@ -1,7 +1,9 @@
 """Score your own controller or agent against the certified optimum, as the leaderboard does.
 
 :func:`evaluate_policy` runs a policy on the leaderboard's evaluation episodes of an env (the
-same seeds, env arguments and splits as ``ocp-envs leaderboard``), and scores it with the same
+same seeds and splits as ``ocp-envs leaderboard``; the nominal split is ``gym.make(env_id)``,
+the registered id with no arguments, the task an agent trained on ``gym.make(env_id)`` trained
+on), and scores it with the same
 code (:func:`leaderboards.metrics.scores`) against the same references: the certified optimum of
 each episode (``J*_i``, computed and cached on first use) and the random policy's objective on the
 same episode (the score's 0). Without a results store nothing is written; with one
@@ -20,7 +22,6 @@ episodes finished before it are kept in the error's ``evaluation``.
 
 from __future__ import annotations
 
-import hashlib
 import inspect
 import json
 import math
@@ -39,21 +40,28 @@ import numpy as np
 import ocp_envs  # noqa: F401  (registers the envs)
 from leaderboards.evaluate import EVAL_SEEDS, eval_seeds, run_episode
 from leaderboards.metrics import Score, scores
-from leaderboards.sandbox import (
+from leaderboards.sandbox import (  # the model loading lives there (no import cycle)
+    MODEL_KINDS,
+    UNTRUSTED_ZIP,
     Adapter,
     PolicyFailure,
     PolicySource,
     PolicyWorker,
     ThreadRunner,
+    _file_provenance,
     as_action,
     as_failure,
+    load_model,
+    module_provenance,
 )
 from leaderboards.store import ResultsStore, machine
 from leaderboards.sweep import job_key
 from ocp_envs.provenance import git_revision, utc_now, versions
 
 __all__ = [
+    "MODEL_KINDS",
     "SPLITS",
+    "UNTRUSTED_ZIP",
     "Evaluation",
     "EvaluationError",
     "PolicyError",
@@ -61,6 +69,7 @@ __all__ = [
     "StoreConflict",
     "evaluate_policy",
     "load_model",
+    "module_provenance",
     "provenance_of",
     "safe_file_name",
 ]
@@ -195,13 +204,6 @@ class _Checked:
             raise PolicyError(f"{self._where()}: action {a.tolist()} is not finite")
         self._k += 1
         return a, state
-
-
-def _file_provenance(path: str | Path | None) -> dict[str, str]:
-    """``{"file", "sha256"}`` of an existing file, else nothing."""
-    if path is None or not Path(path).is_file():
-        return {}
-    return {"file": str(path), "sha256": hashlib.sha256(Path(path).read_bytes()).hexdigest()}
 
 
 def provenance_of(policy: Any, source: str | Path | None = None) -> dict[str, Any]:
@@ -353,7 +355,7 @@ def evaluate_policy(
             and run in a worker process that is stopped if it hangs, exits or crashes
             (:mod:`leaderboards.sandbox`).
         env_id: a registered env id of a leaderboard suite, e.g. ``"ocp_envs/BatchReactor-v0"``.
-        split: ``"nominal"`` (the suite's env arguments), ``"robust"`` (perturbed parameters;
+        split: ``"nominal"`` (``gym.make(env_id)``), ``"robust"`` (perturbed parameters;
             each episode's reference is the optimum of its own perturbed plant) or ``"both"``.
         episodes: the first ``episodes`` of the leaderboard's evaluation seeds (1000, 1001, ...);
             ``None``: the evaluation seeds of the sweep in ``store`` (so that every episode has
@@ -383,7 +385,7 @@ def evaluate_policy(
     """
     from baselines.policies import RandomPolicy
     from leaderboards.sandbox import cwd_path
-    from leaderboards.suites import suite_for
+    from leaderboards.suites import scored_episodes, suite_for
 
     _check(env_id, split, episodes, name, step_time_limit)
     if isinstance(policy, str):
@@ -397,7 +399,7 @@ def evaluate_policy(
         raise ValueError(
             f"name = {name!r} is a built-in entry of suite {suite.name!r}; choose another name"
         )
-    nominal_kwargs = suite.kwargs(env_id)
+    nominal_kwargs: dict[str, Any] = {}  # the nominal split is gym.make(env_id) as registered
     robust_own = suite.robust(env_id)
     splits: list[tuple[str, dict[str, Any]]] = []
     if split in ("nominal", "both"):
@@ -405,7 +407,7 @@ def evaluate_policy(
     if split in ("robust", "both"):
         if not robust_own:
             raise ValueError(f"{env_id} has no robust split on the leaderboard; use 'nominal'")
-        splits.append(("robust", {**nominal_kwargs, **robust_own}))
+        splits.append(("robust", dict(robust_own)))
     if isinstance(store, str | Path):  # opened once every argument is checked
         store = ResultsStore(store)
     if episodes is not None:
@@ -426,10 +428,14 @@ def evaluate_policy(
     if in_process and make_policy is None and "sha256" not in prov:
         prov = {**provenance_of(policy), **prov}
     out = Evaluation(name, env_id, provenance=prov)
-    for split_name, kwargs in splits:
-        refs, summary = suite.references(env_id, dict(kwargs), list(seeds))
+    # the sweep's episodes: an episode whose reference is not certified is replaced by the
+    # suite's rule (leaderboards.suites.scored_episodes), the same seeds the sweep scores
+    chosen = scored_episodes(env_id, seeds, robust=split in ("robust", "both"))
+    seeds = chosen.seeds
+    for split_name, _ in splits:
+        refs = chosen.nominal if split_name == "nominal" else chosen.robust
         out.references[split_name] = {int(s): float(r.objective) for s, r in refs.items()}
-        out.reference_summary[split_name] = summary
+        out.reference_summary[split_name] = chosen.summary
     for split_name, kwargs in splits:
         env = gym.make(env_id, **kwargs)
         runner = None
@@ -488,136 +494,3 @@ def evaluate_policy(
                 },
             )
     return out
-
-
-def module_provenance(module: Any) -> dict[str, Any]:
-    """``{"file", "sha256", "version"}`` of an imported module (those it has)."""
-    prov: dict[str, Any] = dict(_file_provenance(getattr(module, "__file__", None)))
-    version = getattr(module, "__version__", None)
-    if version is not None:
-        prov["version"] = str(version)
-    return prov
-
-
-MODEL_KINDS = ("sb3", "safe")
-"""``load_model``'s kinds: a pickled SB3 zip or training run (``--sb3``, needs
-``--trust-model``), a weights-only export (``--model``, :mod:`baselines.rl.safe_model`)."""
-
-UNTRUSTED_ZIP = (
-    "is a pickled stable-baselines3 model: loading it runs code stored in the file, with your "
-    "rights (SB3 unpickles parts of the zip). Pass --trust-model only for a file you made or "
-    "trust; for anyone else's, export its weights with baselines.rl.safe_model.export_safe and "
-    "evaluate that with --model, which loads weights only"
-)
-
-
-def _zip_algo(path: Path) -> str:
-    """The algorithm an SB3 zip was saved by, from its JSON ``data`` entry (nothing unpickled)."""
-    import zipfile
-
-    from baselines.rl.training import ALGO_CLASSES
-
-    try:
-        with zipfile.ZipFile(path) as zf:
-            data = json.loads(zf.read("data"))
-    except (KeyError, ValueError, OSError, zipfile.BadZipFile) as exc:
-        raise ValueError(f"--sb3 {str(path)!r} is not an SB3 model zip ({exc})") from exc
-    if not isinstance(data, dict):
-        raise ValueError(f"--sb3 {str(path)!r} is not an SB3 model zip (its data is not a dict)")
-    policy_class = data.get("policy_class", {})
-    cls_name = str(policy_class.get("__module__", "")) if isinstance(policy_class, dict) else ""
-    guesses = [a for a in ALGO_CLASSES if f".{a}." in cls_name.lower()]
-    # PPO's policy class is the shared ActorCriticPolicy: tell it by its own settings
-    marks = {"ppo": "clip_range", "td3": "policy_delay", "sac": "target_entropy"}
-    guesses = guesses or [a for a, key in marks.items() if key in data]
-    if len(guesses) != 1:
-        raise ValueError(
-            f"--sb3 {str(path)!r}: give --algo ({', '.join(ALGO_CLASSES)}); the zip does not say"
-        )
-    return guesses[0]
-
-
-def load_model(
-    kind: str, target: str | Path, algo: str | None, trust: bool, env: gym.Env
-) -> tuple[Any, dict[str, Any]]:
-    """A trained model for ``env`` -> (policy, provenance); its spaces must be ``env``'s.
-
-    ``kind`` ``"sb3"``: an SB3 model zip trained on the raw env, or a run of ``ocp-envs train``
-    (a folder or its zip, with ``config.json``); unpickled, so refused unless ``trust``.
-    ``"safe"``: a weights-only export (:func:`baselines.rl.safe_model.load_safe`: JSON and
-    tensors, nothing executable). ``algo``: ppo, sac or td3 (default: the model's own).
-
-    Raises:
-        ValueError: no such file, an untrusted zip, a file that is not such a model, another
-            algorithm than ``algo``, spaces other than the env's.
-    """
-    from baselines.rl.training import ALGO_CLASSES
-
-    path = Path(target)
-    if kind not in MODEL_KINDS:
-        raise ValueError(f"model kind {kind!r} must be one of {', '.join(MODEL_KINDS)}")
-    if algo is not None and algo not in ALGO_CLASSES:
-        raise ValueError(f"--algo {algo!r} must be one of {', '.join(ALGO_CLASSES)}")
-    flag = "--sb3" if kind == "sb3" else "--model"
-    if not path.exists():
-        raise ValueError(f"{flag} {str(path)!r}: no such model file or folder")
-    if kind == "safe":
-        from baselines.rl.safe_model import load_safe
-
-        policy = load_safe(path, env)
-        if algo is not None and policy.algo != algo:
-            raise ValueError(
-                f"--model {str(path)!r} holds a {policy.algo} policy, not --algo {algo}"
-            )
-        return policy, {
-            "model": str(path),
-            "sha256": policy.json_sha256,
-            "weights_sha256": policy.weights_sha256,
-            "algo": policy.algo,
-            "loaded": "weights only",
-        }
-    if not trust:
-        raise ValueError(f"--sb3 {str(path)!r} {UNTRUSTED_ZIP}")
-    from baselines.rl.safe_model import check_spaces, policy_spaces
-
-    run_dir = path if path.is_dir() else path.parent
-    if (run_dir / "config.json").is_file():
-        from baselines.rl.policy import RLPolicy
-
-        try:
-            policy: Any = RLPolicy(path)
-        except (OSError, ValueError, KeyError) as exc:
-            raise ValueError(f"--sb3 {str(path)!r}: not a loadable training run ({exc})") from exc
-        run_env = policy.config.get("env_id")
-        if run_env is not None and env.spec is not None and run_env != env.spec.id:
-            raise ValueError(f"--sb3 {str(path)!r} was trained on {run_env}, not on {env.spec.id}")
-        found = policy.config.get("algo")
-        if algo is not None and found != algo:
-            raise ValueError(f"--sb3 {str(path)!r} is a {found} run, not --algo {algo}")
-        algo = found
-        check_spaces(*policy_spaces(policy), env)
-        model_file = next(iter(sorted(run_dir.glob("*.zip"))), None) if path.is_dir() else path
-    else:
-        found = _zip_algo(path)
-        if algo is not None and algo != found:
-            raise ValueError(f"--sb3 {str(path)!r} was saved by {found}, not by --algo {algo}")
-        algo = found
-        try:
-            policy = ALGO_CLASSES[algo].load(path, device="cpu")
-        except Exception as exc:  # a truncated or foreign zip fails in many ways inside SB3
-            raise ValueError(
-                f"--sb3 {str(path)!r}: cannot be loaded as a {algo} model "
-                f"({type(exc).__name__}: {exc})"
-            ) from exc
-        check_spaces(policy.observation_space, policy.action_space, env)
-        model_file = path
-    import stable_baselines3
-
-    prov = {
-        "sb3_model": str(path),
-        **({"sha256": _file_provenance(model_file)["sha256"]} if model_file else {}),
-        "algo": algo,
-        "version": f"stable-baselines3 {stable_baselines3.__version__}",
-        "loaded": "unpickled (--trust-model)",
-    }
-    return policy, prov

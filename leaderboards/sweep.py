@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 
 from baselines.rl.algorithms import BUDGETS
-from leaderboards.entries import EntryContext, all_entry_names, get_entry
+from leaderboards.entries import EntryContext
 from leaderboards.evaluate import EVAL_SEEDS, run_batch, run_episode
 from leaderboards.store import ResultsStore, StoreError, machine
 from ocp_envs.provenance import git_revision, path_in_checkout, utc_now, versions
@@ -65,7 +65,6 @@ class JobSpec:
     reference_nominal: dict[int, float]  # J* per evaluation seed
     reference_robust: dict[int, float]
     work_dir: str
-    env_kwargs: dict[str, Any] | None = None  # the nominal split's env arguments
     plateau: dict[str, Any] | None = None  # a learned job's score anchors (plateau criterion)
     rl_backend: str = "sb3"  # a learned job's training library (baselines.rl.train's backend)
     # checkout paths the job's git revision does not count as changes: the sweep's own dump
@@ -89,6 +88,7 @@ def run_job(spec: JobSpec) -> dict[str, Any]:
     import gymnasium as gym
 
     import ocp_envs  # noqa: F401
+    from leaderboards.suites import get_entry
 
     try:
         import torch
@@ -98,8 +98,7 @@ def run_job(spec: JobSpec) -> dict[str, Any]:
         pass
     started = utc_now()
     entry = get_entry(spec.entry, spec.env_id)
-    env_kwargs = dict(spec.env_kwargs or {})
-    env = gym.make(spec.env_id, **env_kwargs)
+    env = gym.make(spec.env_id)  # the nominal split: the registered id, no arguments
     ctx = EntryContext(
         env,
         spec.env_id,
@@ -110,7 +109,7 @@ def run_job(spec: JobSpec) -> dict[str, Any]:
             split: {int(k): np.array(u) for k, u in per_seed.items()}
             for split, per_seed in spec.reference_controls.items()
         },
-        env_kwargs,
+        {},
         spec.plateau,
         spec.rl_backend,
     )
@@ -124,8 +123,7 @@ def run_job(spec: JobSpec) -> dict[str, Any]:
         policy = built.per_split.get(split, built.policy)
         nominal = split == "nominal"
         if getattr(policy, "batched", False):  # every seed in one vector env, one batch a step
-            split_kwargs = env_kwargs if kwargs is None else kwargs
-            episodes = run_batch(spec.env_id, policy, spec.seeds, split_kwargs, record=nominal)
+            episodes = run_batch(spec.env_id, policy, spec.seeds, kwargs or {}, record=nominal)
         else:
             env_s = gym.make(spec.env_id, **kwargs) if kwargs is not None else env
             episodes = [
@@ -217,26 +215,24 @@ def plan_env(
     """References and jobs of one env: its suite's (:mod:`leaderboards.suites`) references on
     both splits, the random floor if a learned entry needs it, one job per entry and training
     seed. Pure computation (no store, no log): it may run in a worker."""
-    from leaderboards.suites import suite_for
+    from leaderboards.suites import scored_episodes, suite_for
 
     t0 = time.perf_counter()
     suite = suite_for(env_id)
-    kwargs = suite.kwargs(env_id)
     own = suite.entry_map()
-    nominal, summary = suite.references(env_id, kwargs, seeds)
+    # the nominal split is gym.make(id); the robust one the suite's robust_kwargs; an episode
+    # whose reference is not certified is replaced by the suite's rule, if it has one
+    scored = scored_episodes(env_id, seeds)
+    seeds, nominal, robust, summary = scored.seeds, scored.nominal, scored.robust, scored.summary
     robust_own = suite.robust(env_id)
-    robust_kwargs = {**kwargs, **robust_own} if robust_own else None
-    robust: dict = {}
-    if robust_kwargs:
-        robust, robust_summary = suite.references(env_id, robust_kwargs, seeds)
-        summary = {**summary, "robust_status": robust_summary.get("status", "")}
+    robust_kwargs = dict(robust_own) if robust_own else None
     j_nominal = {s: r.objective for s, r in nominal.items()}
     j_robust = {s: r.objective for s, r in robust.items()}
     j_star = float(np.mean(list(j_nominal.values())))
     details = {
         **summary,
         "suite": suite.name,
-        "env_kwargs": kwargs,
+        "env_kwargs": {},  # the nominal split's (none: gym.make(id); ocp-envs verify reads it)
         "nominal": j_nominal,
         "robust": j_robust,
         "robust_kwargs": robust_own,
@@ -249,7 +245,7 @@ def plan_env(
     if any(own[n].kind == "learned" for n in names):
         anchors = {
             "j_star": j_star,
-            "j_random": random_floor(env_id, kwargs, seeds),
+            "j_random": random_floor(env_id, {}, seeds),
             "scale": suite.score_scale,
         }
     details["plan_seconds"] = time.perf_counter() - t0  # one core: the report's compute
@@ -265,7 +261,6 @@ def plan_env(
             j_nominal,
             j_robust,
             str(work_dir),
-            kwargs,
             anchors if own[name].kind == "learned" else None,
             (rl_backends or {}).get(name, "sb3"),
         )
@@ -333,6 +328,7 @@ def run_sweep(
 
     ``rl_backends``: the training library of a learned entry, by algorithm (``{"sac": "sbx"}``;
     the others ``"sb3"``), part of the sweep's arguments (a resume cannot change it)."""
+    from leaderboards.suites import all_entry_names
     from ocp_envs.registry import get_info
 
     if budget not in BUDGETS:
@@ -579,6 +575,8 @@ def _run_local(
     to queue. Jobs are handed out one at a time as workers free up, in the order of
     :data:`_ORDER` (then as queued), each after asking ``taken`` (finished meanwhile by
     another sweep on the store: skipped)."""
+    from leaderboards.suites import get_entry
+
     todo_plans = list(plans)
     queue: list[tuple[int, int, JobSpec]] = []  # a heap of (kind order, arrival, spec)
     arrival = itertools.count()

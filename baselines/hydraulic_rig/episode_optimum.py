@@ -25,18 +25,19 @@ import casadi as ca
 import gymnasium as gym
 import numpy as np
 
-from baselines.certified import (
+from baselines.hydraulic_rig.common import rig_parameters, rig_parameters_of
+from baselines.hydraulic_rig.controllers import FeedforwardFeedback, ProportionalLoop
+from baselines.replay import replay, rollout
+from baselines.solve_path import (
     RESTART_RTOL,
     SOLVE_SHARE,
     EpisodeOptimum,
     SolveRequest,
     SolveRun,
     ipopt_converged,
+    register_solve_path,
     rel_gap,
 )
-from baselines.hydraulic_rig.common import rig_parameters, rig_parameters_of
-from baselines.hydraulic_rig.controllers import FeedforwardFeedback, ProportionalLoop
-from baselines.replay import replay, rollout
 from ocp_envs.core.compiled import compiled_library
 from ocp_envs.core.validation import check_int, check_number
 from ocp_envs.plants.hydraulic_rig.env import HydraulicRigEnv
@@ -295,6 +296,11 @@ def _compiled_nlp(solver: ca.Function, opts: dict, jit: bool | None) -> tuple[ca
     return (solver, False) if compiled is None else (compiled, True)
 
 
+LEADERBOARD_MAX_ITER = 200
+"""IPOPT's iteration limit of the per-episode references (:func:`episode_nlp`): converging
+episodes take 10-60 iterations; on a few the filter crawls across the stick-slip law's kinks
+for 100-180 before it converges (the 2 s seismic record of seed 1002: 175)."""
+
 _NLPS: dict[tuple, EpisodeNLP] = {}
 
 
@@ -314,8 +320,13 @@ def episode_nlp(env: gym.Env, jit: bool | None = None) -> EpisodeNLP:
         jit,
     )
     if key not in _NLPS:
-        _NLPS[key] = EpisodeNLP(env, jit=jit)
+        _NLPS[key] = EpisodeNLP(env, jit=jit, max_iter=LEADERBOARD_MAX_ITER)
     return _NLPS[key]
+
+
+RESTARTS = 2
+"""Restarts of a rig episode's NLP that did not converge (:func:`episode_references`): each
+from the replayed, feasible trajectory of the best controls so far."""
 
 
 def episode_references(
@@ -323,7 +334,8 @@ def episode_references(
     env_kwargs: Mapping[str, Any],
     seeds: Sequence[int],
     jit: bool | None = None,
-    restarts: int = 0,
+    restarts: int = RESTARTS,
+    cross_check: bool = True,
 ) -> dict[int, EpisodeOptimum]:
     """The optimum of each episode ``gym.make(env_id, **env_kwargs).reset(seed=s)``, with
     everything about it known: its reference record and its (perturbed) true parameters
@@ -331,26 +343,36 @@ def episode_references(
 
     One :class:`EpisodeNLP` per env structure (:func:`episode_nlp`, built once per process),
     re-solved per seed with the episode's ``(x0, parameters, reference grid)`` as NLP
-    parameters, warm-started from a rollout of
-    :class:`~baselines.hydraulic_rig.controllers.FeedforwardFeedback` on the episode's true
-    parameters (its open-loop replay gives the shooting states). Seeds whose episodes are
-    identical (e.g. every seed of the nominal sine) are solved once.
+    parameters. Seeds whose episodes are identical (e.g. every seed of the nominal sine) are
+    solved once. The procedure, the same for every episode and fixed before any run:
+
+    1. **main solve** from a rollout of
+       :class:`~baselines.hydraulic_rig.controllers.FeedforwardFeedback` on the episode's true
+       parameters (its open-loop replay gives the shooting states);
+    2. while IPOPT has not converged, up to ``restarts`` restarts from the replayed, feasible
+       trajectory of the best controls so far (the exact map is non-smooth: IPOPT can cycle
+       across a kink of the stick-slip law with a primal infeasibility of ~1e-3, and a restart
+       from a feasible point sometimes lands where it converges);
+    3. **cross-check** (``cross_check``): the same procedure from an independent start, a
+       rollout of the :class:`~baselines.hydraulic_rig.controllers.ProportionalLoop` (or,
+       where its trajectory meets undefined derivatives of the exact map, the main run's
+       controls with seeded noise: :func:`_cross_check_starts`).
+
+    ``objective`` is the lower of the two runs' objectives, as replayed in
+    ``gym.make(env_id, **env_kwargs)`` from ``reset(seed)``. ``success`` (the episode is
+    *certified*) requires a run that converged (``Solve_Succeeded`` or
+    ``Solved_To_Acceptable_Level``), whose replay agrees with its solver's objective to
+    ``1e-6`` relative, within :data:`~baselines.solve_path.RESTART_RTOL` of that objective:
+    a run ending higher does not refute a lower one (a non-convex map has other local optima;
+    the certifier's rule, :class:`~baselines.solve_path.SolveRun`); ``message`` gives both
+    runs and the gap between them. Otherwise
+    ``success`` is False, ``objective`` the lowest replayed value found (an upper bound of the
+    episode's optimum) and ``message`` names what failed: the leaderboard then does not call
+    the episode certified (:mod:`leaderboards.suites`).
 
     Measurement noise (``measurement_noise > 0``) does not enter the true objective: the
     optimum is an open-loop control sequence, the noise only perturbs the observations (its
     own random stream), not the plant; the replay in the noisy env gives the same objective.
-
-    ``objective`` is ``info["objective"]`` after replaying the controls in
-    ``gym.make(env_id, **env_kwargs)`` from ``reset(seed)``; ``success`` requires IPOPT's
-    convergence (``Solve_Succeeded`` or ``Solved_To_Acceptable_Level``, the status is in
-    ``message``) and the replay to agree with the solver's objective to ``1e-6`` relative.
-
-    The exact map is non-smooth; on a few episodes IPOPT cycles across a kink of the
-    stick-slip law with a primal infeasibility of ~1e-5 (e.g. the robust 1 s sine, seed 1008).
-    Then (``restarts`` times) it is restarted from the replayed, feasible trajectory of its
-    last controls, and the controls with the lowest *replayed* objective are kept; if no
-    attempt converged, ``success`` is False and ``message`` says so (``objective`` is still the
-    honest replayed value of those controls, an upper bound of the episode's optimum).
     """
     if not isinstance(env_id, str):
         raise ValueError(f"env_id = {env_id!r} must be a string")
@@ -360,6 +382,8 @@ def episode_references(
         raise ValueError(f"seeds = {seeds!r} must be a non-empty sequence of integers")
     seeds = [check_int("seed", s, 0, 2**63 - 1) for s in seeds]
     restarts = check_int("restarts", restarts, 0, 10)
+    if not isinstance(cross_check, bool):
+        raise ValueError(f"cross_check = {cross_check!r} must be True or False")
     from ocp_envs.registry import get_info
 
     get_info(env_id)  # clear error for an unknown id
@@ -374,7 +398,7 @@ def episode_references(
         nlp = episode_nlp(env, jit=jit)
         N = rig.problem.task.n_steps
         out: dict[int, EpisodeOptimum] = {}
-        solved: dict[bytes, dict[str, Any]] = {}
+        solved: dict[bytes, EpisodeOptimum] = {}
         for seed in seeds:
             _, info = env.reset(seed=seed)
             x0 = rig.state
@@ -384,25 +408,74 @@ def episode_references(
             if key not in solved:
                 ff = FeedforwardFeedback(rig_parameters_of(info["parameters"]))
                 ug = rollout(env, ff, seed).controls
-                solved[key] = _solve_episode(env, nlp, seed, x0, pvec, ref, ug, restarts)
-            sol = solved[key]
-            J = sol["replayed"]
-            agree = abs(J - sol["objective"]) <= 1e-6 * max(abs(J), 1e-12)
-            ok = sol["success"] and agree
-            msg = sol["message"]
-            if not agree:
-                msg += f"; replay differs from the solver's objective by {J - sol['objective']:g}"
+                runs = [("ff-fb", _solve_episode(env, nlp, seed, x0, pvec, ref, ug, restarts))]
+                starts = _cross_check_starts(env, seed, runs[0][1]["u"])
+                for name, ug in starts if cross_check else ():
+                    sol = _solve_episode(env, nlp, seed, x0, pvec, ref, ug, restarts)
+                    if sol["status"] != "Invalid_Number_Detected":
+                        runs.append((name, sol))
+                        break
+                    runs.append((name, sol))  # kept in the account, and the next start tried
+                solved[key] = _judge(seed, runs)
+            r = solved[key]
             out[seed] = EpisodeOptimum(
-                seed=seed,
-                objective=J,
-                controls=sol["u"].copy(),
-                solver_objective=sol["objective"],
-                success=ok,
-                message=msg,
+                seed, r.objective, r.controls.copy(), r.solver_objective, r.success, r.message
             )
         return out
     finally:
         env.close()
+
+
+def _cross_check_starts(env: gym.Env, seed: int, optimum: np.ndarray):
+    """The cross-check's starts, in order: a rollout of the proportional loop (200 V/m), then
+    the main run's controls with seeded noise of 1 V (10 % of the valve range), the second
+    only where the first meets a point where the exact map's derivatives are not defined
+    (IPOPT's ``Invalid_Number_Detected``: the loop can drive the load pressure onto the relief
+    limit, where the flow law's square root has an infinite slope)."""
+    yield "P-loop", rollout(env, ProportionalLoop(), seed).controls
+    noise = np.random.default_rng(seed).normal(0.0, 1.0, optimum.shape)
+    yield "optimum + 1 V noise", np.clip(optimum + noise, -U_MAX, U_MAX)
+
+
+def _judge(seed: int, runs: list[tuple[str, dict[str, Any]]]) -> EpisodeOptimum:
+    """The episode's reference from its main solve and cross-check (see
+    :func:`episode_references`): the lowest replayed objective of the runs; certified iff a
+    run that converged and replays its solver's objective ends within
+    :data:`~baselines.solve_path.RESTART_RTOL` of it (a KKT point of the exact map that no
+    other run beats by more). Each run is the other's cross-check: one that ends higher is
+    another local optimum or an unfinished solve and does not refute the lower (the map is
+    non-convex), one that ends lower does; the gap between them is reported."""
+    parts = []
+    for name, sol in runs:
+        J = sol["replayed"]
+        sol["agrees"] = abs(J - sol["objective"]) <= 1e-6 * max(abs(J), 1e-12)
+        note = f"from {name}: J = {J:.10g}, {sol['message']}"
+        if not sol["success"]:
+            note += " (NOT converged)"
+        if not sol["agrees"]:
+            note += f" (replay differs from the solver's objective by {J - sol['objective']:.3g})"
+        parts.append(note)
+    _, best = min(runs, key=lambda r: r[1]["replayed"])
+    lowest = best["replayed"]
+    ok = any(
+        s["success"] and s["agrees"] and rel_gap(s["replayed"], lowest) <= RESTART_RTOL
+        for _, s in runs
+    )
+    # the cross-check: its last start (an earlier one met undefined derivatives)
+    if len(runs) > 1:
+        gap = rel_gap(max(runs[0][1]["replayed"], runs[-1][1]["replayed"]), best["replayed"])
+        ran = runs[-1][1]["status"] != "Invalid_Number_Detected"
+        ok = ok and ran  # a cross-check that could not run checks nothing
+        parts.append(f"cross-check gap {gap:.1e}" if ran else "no cross-check could run")
+    verdict = "certified" if ok else "NOT certified (non-smooth map)"
+    return EpisodeOptimum(
+        seed,
+        best["replayed"],
+        best["u"],
+        best["objective"],
+        ok,
+        f"{verdict}: " + "; ".join(parts),
+    )
 
 
 def _solve_episode(
@@ -415,9 +488,9 @@ def _solve_episode(
     u_guess: np.ndarray,
     restarts: int,
 ) -> dict[str, Any]:
-    """Solve one episode from ``u_guess``; restart from the replayed trajectory of the last
-    controls while not converged; keep the lowest replayed objective (see
-    :func:`episode_references`)."""
+    """Solve one episode from ``u_guess``; while not converged, restart from the replayed
+    trajectory of the best controls so far; keep the lowest replayed objective, a converged
+    solve before one that did not (see :func:`episode_references`)."""
     best: dict[str, Any] | None = None
     notes = []
     u = u_guess
@@ -427,18 +500,13 @@ def _solve_episode(
         sol["replayed"] = replay(env, sol["u"], seed)
         seconds += sol["seconds"]
         notes.append(f"{sol['status']} {sol['iterations']} it")
-        if (
-            best is None
-            or sol["replayed"] < best["replayed"]
-            or (sol["success"] and not best["success"])
-        ):
-            best = sol
         if sol["success"]:
+            best = sol
             break
-        u = sol["u"]
+        if best is None or sol["replayed"] < best["replayed"]:
+            best = sol
+        u = best["u"]
     best["message"] = f"{'; restart: '.join(notes)}; {seconds:.2f} s"
-    if not best["success"]:
-        best["message"] = "NOT converged (non-smooth map): " + best["message"]
     return best
 
 
@@ -513,3 +581,7 @@ def certify_episode(req: SolveRequest) -> SolveRun:
     run.check_gap = rel_gap(chk["objective"], run.objective)
     clock.say(f"cross-check: {chk['status']}, {chk['iterations']} it, J = {chk['objective']:.10g}")
     return run
+
+
+# the certifier takes every rig env by this path (baselines.solve_path.plant_solve_path)
+register_solve_path("hydraulic_rig", lambda env: isinstance(env, HydraulicRigEnv), certify_episode)

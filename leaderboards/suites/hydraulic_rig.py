@@ -1,6 +1,11 @@
 """The seismic test rig's suite: the offline optimum of each episode, the rig's own controllers
 (P-loop, the P-loop with the seed's online EKF identification, feedforward + feedback, tracking
-NMPC), the RL agents and the floors, scored on a log scale (tracking costs span decades)."""
+NMPC), the RL agents and the floors, scored on a log scale (tracking costs span decades).
+
+Every env is scored as ``gym.make(id)`` (nominal split): the sine's registered default is the
+1 s period, the seismic env's the 2 s record drawn per seed (why: the envs' docstrings,
+``ocp_envs/plants/hydraulic_rig/env.py``). The cost of the references is in BENCHMARKS.md
+(``benchmarks/solve_all.py``)."""
 
 from __future__ import annotations
 
@@ -18,20 +23,6 @@ SINE = "ocp_envs/HydraulicRigSine-v0"
 SEISMIC = "ocp_envs/HydraulicRigSeismic-v0"
 SINE_10MS = "ocp_envs/HydraulicRigSine10ms-v0"
 
-ENV_KWARGS = {SINE: {"duration": 1.0}, SEISMIC: {"duration": 2.0}}
-"""The env arguments under which each rig env is scored.
-
-- Sine, ``duration = 1.0`` s (1000 steps): one full period of the seed's 50 mm / 1 Hz test
-  signal, with the breakaway from rest (the stick-slip transient, where the controllers
-  differ most) and both reversals of the motion; the default 5 s repeats the same period four
-  more times. Nominal: all seeds are the same episode, one solve; robust: one per seed.
-- Seismic, ``duration = 2.0`` s (2000 steps, the env's minimum): a complete record (rise,
-  strong motion at 0.5 s, taper, back to rest; scaled to the same displacement, speed and
-  acceleration limits as longer records) drawn from each seed (``record=None``), with the
-  specimen: every seed is a new reference, so RL training sees fresh records per episode.
-
-The cost of the references is in BENCHMARKS.md (``benchmarks/solve_all.py``)."""
-
 ROBUST = {"parameter_perturbation": 0.1, "measurement_noise": 1.0}
 """The robustness split: every rig parameter drawn within 10 % of nominal per episode, unknown
 to the controllers (which run on the nominal ones), and the sensors' noise switched on."""
@@ -40,6 +31,18 @@ REFERENCES = per_episode(
     episode_references,
     "offline optimum of each episode, reference known (multiple shooting on the env's exact map)",
 )
+
+REPLACEMENT_TRIES = 5
+"""REPLACEMENT_RULE: the rig's exact map is non-smooth (Karnopp stick-slip window, dead zone,
+signed square-root flow, pressure and Bouc-Wen projections). Where an episode's optimum sits on
+a kink, IPOPT cycles across it (primal infeasibility ~1e-3 for hundreds of iterations, the
+objective settled to ~1e-4) and no restart, smoothing homotopy or quasi-Newton variant tried
+converges; such an episode's reference is not certified
+(:func:`baselines.hydraulic_rig.episode_references`). Decided before the run: an evaluation
+episode whose reference is not certified on either split is replaced by the first of the
+seeds ``s + 10000 j``, ``j = 1 ... 5`` (:data:`leaderboards.suites.REPLACEMENT_STRIDE`) whose
+reference is certified on both; the report names every replaced seed. A seed is never chosen
+for what any controller or agent scores on it: only the references decide."""
 
 SUITE = Suite(
     name="hydraulic-rig",
@@ -56,9 +59,10 @@ SUITE = Suite(
         *FLOORS,
     ),
     references=REFERENCES,
-    env_kwargs=ENV_KWARGS,
     robust_kwargs={SINE: ROBUST, SEISMIC: ROBUST},
     score_scale="log",  # tracking costs: J* ~ 1e-2, controllers 2e-2 … 5e1, random ~ 2e3
+    # the rule for episodes whose reference is not certified (REPLACEMENT_RULE)
+    replace_uncertified={SINE: REPLACEMENT_TRIES, SEISMIC: REPLACEMENT_TRIES},
 )
 
 SUITE_10MS = Suite(
@@ -74,14 +78,14 @@ SUITE_10MS = Suite(
         *FLOORS,
     ),
     references=REFERENCES,
-    env_kwargs={SINE_10MS: ENV_KWARGS[SINE]},
     robust_kwargs={SINE_10MS: ROBUST},
     score_scale="log",
+    replace_uncertified={SINE_10MS: REPLACEMENT_TRIES},
 )
 """The sine on the rig with each action held 10 ms (a control rate an agent can learn at): the
-same episodes as :data:`SUITE`'s sine (1 s, robust split), 100 actions per episode instead of
-1000; ``J*`` is the optimum under that hold, so the report shows what the slower rate costs
-the optimal controller (its ``J*`` against the 1 ms env's). The seismic env takes
+same episodes as :data:`SUITE`'s sine (the default 1 s, robust split), 100 actions per episode
+instead of 1000; ``J*`` is the optimum under that hold, so the report shows what the slower
+rate costs the optimal controller (its ``J*`` against the 1 ms env's). The seismic env takes
 ``action_hold`` too, but is not offered held: its held episode optimum does not converge on
 some records (Ipopt cycles at a stick-slip kink: 300 iterations on two of four records of 2 s,
 the objective settled to 1e-5 and the dual infeasibility not), so its ``J*`` would not be
