@@ -355,8 +355,8 @@ def episode_references(
        from a feasible point sometimes lands where it converges);
     3. **cross-check** (``cross_check``): the same procedure from an independent start, a
        rollout of the :class:`~baselines.hydraulic_rig.controllers.ProportionalLoop` (or,
-       where its trajectory meets undefined derivatives of the exact map, the main run's
-       controls with seeded noise: :func:`_cross_check_starts`).
+       where its trajectory meets undefined derivatives of the exact map or no run has
+       converged, also the main run's controls with seeded noise: :func:`_cross_check_starts`).
 
     ``objective`` is the lower of the two runs' objectives, as replayed in
     ``gym.make(env_id, **env_kwargs)`` from ``reset(seed)``. ``success`` (the episode is
@@ -412,10 +412,12 @@ def episode_references(
                 starts = _cross_check_starts(env, seed, runs[0][1]["u"])
                 for name, ug in starts if cross_check else ():
                     sol = _solve_episode(env, nlp, seed, x0, pvec, ref, ug, restarts)
-                    if sol["status"] != "Invalid_Number_Detected":
-                        runs.append((name, sol))
+                    runs.append((name, sol))
+                    # the next start only where this one could not run, or nothing converged
+                    if sol["status"] != "Invalid_Number_Detected" and any(
+                        r["success"] for _, r in runs
+                    ):
                         break
-                    runs.append((name, sol))  # kept in the account, and the next start tried
                 solved[key] = _judge(seed, runs)
             r = solved[key]
             out[seed] = EpisodeOptimum(
@@ -429,9 +431,10 @@ def episode_references(
 def _cross_check_starts(env: gym.Env, seed: int, optimum: np.ndarray):
     """The cross-check's starts, in order: a rollout of the proportional loop (200 V/m), then
     the main run's controls with seeded noise of 1 V (10 % of the valve range), the second
-    only where the first meets a point where the exact map's derivatives are not defined
-    (IPOPT's ``Invalid_Number_Detected``: the loop can drive the load pressure onto the relief
-    limit, where the flow law's square root has an infinite slope)."""
+    only where no run has converged yet or the first met a point where the exact map's
+    derivatives are not defined (IPOPT's ``Invalid_Number_Detected``: the loop can drive the
+    load pressure onto the relief limit, where the flow law's square root has an infinite
+    slope)."""
     yield "P-loop", rollout(env, ProportionalLoop(), seed).controls
     noise = np.random.default_rng(seed).normal(0.0, 1.0, optimum.shape)
     yield "optimum + 1 V noise", np.clip(optimum + noise, -U_MAX, U_MAX)
