@@ -121,23 +121,38 @@ def _scale_for(objective: float) -> float | None:
     return 10.0 ** round(-math.log10(a))
 
 
+CROSS_CHECK_NOISE = 0.1
+"""The per-episode cross-check of :func:`episode_optima` starts from the optimum's controls
+with seeded Gaussian noise of this fraction of each control's range (clipped to its bounds),
+the optimum's states kept (multiple shooting starts from the infeasible point)."""
+
+
 def episode_optima(
     env_id: str,
     env_kwargs: Mapping[str, Any] | None,
     seeds: Sequence[int],
     solver: str = "ipopt",
+    cross_check: bool = True,
 ) -> dict[int, EpisodeOptimum]:
     """The optimum of each episode ``reset(seed)`` of ``gym.make(env_id, **env_kwargs)`` on the
     env's own map: multiple shooting from the episode's initial state and parameters
     (``info["initial_state"]``, ``info["parameters"]``: a random start, target, payload or
     perturbation is known to it), replayed in the env. Episodes that coincide are solved once.
-    ``success``: the solver converged, the replay gives its objective (:data:`REPLAY_RTOL`) and
-    meets every constraint (largest violation <= :data:`FEASIBILITY_TOL`)."""
+
+    ``cross_check``: the same NLP solved again from a perturbed start
+    (:data:`CROSS_CHECK_NOISE`, seeded by the episode's seed); the better of the two replayed
+    objectives is the reference. ``success`` (the episode is certified): a run that converged,
+    whose replay gives its objective (:data:`REPLAY_RTOL`) and meets every constraint (largest
+    violation <= :data:`FEASIBILITY_TOL`), ends within :data:`RESTART_RTOL` of that best value
+    (a run that ends worse is another local optimum and does not refute the better one, as in
+    the certifier's restart check)."""
     env = gym.make(env_id, **dict(env_kwargs or {}))
     try:
         tr = env_shooting(env, solver)
+        sign = float(tr.problem.task.sign)  # +1 maximised, -1 minimised
+        lo_u, hi_u = tr.problem.model.control_bounds
         scaled: MultipleShooting | None = None  # built once a tiny objective shows up
-        solved: dict[tuple, OCPSolution] = {}
+        solved: dict[tuple, tuple[dict, str]] = {}
         out: dict[int, EpisodeOptimum] = {}
         for seed in (int(s) for s in seeds):
             _, info = env.reset(seed=seed)
@@ -148,43 +163,86 @@ def episode_optima(
                 tuple(sorted(params.items())),
                 None if signals is None else (signals[0].tobytes(), signals[1].tobytes()),
             )
-            if key not in solved:
-                if scaled is not None:
-                    sol = scaled.solve(x0=x0, parameters=params, signals=signals)
-                    if not sol.success:  # the scale of another episode: solve unscaled
-                        sol = tr.solve(x0=x0, parameters=params, signals=signals)
-                    solved[key] = sol
-                else:
-                    sol = tr.solve(x0=x0, parameters=params, signals=signals)
-                    factor = _scale_for(sol.objective) if sol.success else None
-                    if factor is not None and solver == "ipopt":
-                        scaled = env_shooting(env, solver, objective_scaling=factor)
-                        again = scaled.solve(x0=x0, parameters=params, signals=signals, guess=sol)
-                        sol = again if again.success else sol
-                    solved[key] = sol
-            sol = solved[key]
-            controls = np.asarray(sol.u, dtype=float)
-            replay_run = rollout(env, controls, seed)
-            replayed, worst = replay_run.objective, replay_run.violation
-            ok = bool(
-                sol.success and replay_tol_ok(sol.objective, replayed) and worst <= FEASIBILITY_TOL
-            )
+            if key in solved:
+                out[seed] = _episode_optimum(seed, solved[key])
+                continue
+            used = tr
+            if scaled is not None:
+                sol = scaled.solve(x0=x0, parameters=params, signals=signals)
+                used = scaled
+                if not sol.success:  # the scale of another episode: solve unscaled
+                    sol, used = tr.solve(x0=x0, parameters=params, signals=signals), tr
+            else:
+                sol = tr.solve(x0=x0, parameters=params, signals=signals)
+                factor = _scale_for(sol.objective) if sol.success else None
+                if factor is not None and solver == "ipopt":
+                    scaled = env_shooting(env, solver, objective_scaling=factor)
+                    again = scaled.solve(x0=x0, parameters=params, signals=signals, guess=sol)
+                    if again.success:
+                        sol, used = again, scaled
+            runs = [("main", sol, _replayed(env, sol, seed))]
+            if cross_check and sol.success:
+                u = np.asarray(sol.u, dtype=float)
+                noise = np.random.default_rng(seed).standard_normal(u.shape)
+                u = np.clip(u + CROSS_CHECK_NOISE * (hi_u - lo_u) * noise, lo_u, hi_u)
+                guess = used.guess_from_trajectory(np.asarray(sol.x), u)
+                chk = used.solve(x0=x0, parameters=params, signals=signals, guess=guess)
+                runs.append(("cross-check", chk, _replayed(env, chk, seed)))
             units = {q.name: q.unit for q in tr.problem.model.parameters}
             values = ", ".join(
                 f"{k} = {v:.4g} {units.get(k, '')}".rstrip() for k, v in params.items()
             )
-            out[seed] = EpisodeOptimum(
-                seed,
-                replayed,
-                controls,
-                float(sol.objective),
-                ok,
-                f"{sol.status}; {values}; {sol.iterations} it, {sol.wall_time:.2f} s; replay: "
-                f"largest violation {worst:.1e}",
-            )
+            solved[key] = (_judge_runs(runs, sign), values)
+            out[seed] = _episode_optimum(seed, solved[key])
         return out
     finally:
         env.close()
+
+
+def _replayed(env: gym.Env, sol: OCPSolution, seed: int) -> tuple[float, float]:
+    """``(objective, largest violation)`` of ``sol``'s controls replayed from ``reset(seed)``."""
+    run = rollout(env, np.asarray(sol.u, dtype=float), seed)
+    return float(run.objective), float(run.violation)
+
+
+def _judge_runs(runs: list[tuple[str, OCPSolution, tuple[float, float]]], sign: float) -> dict:
+    """The reference of one episode from its runs (see :func:`episode_optima`)."""
+
+    def good(sol: OCPSolution, rep: tuple[float, float]) -> bool:
+        return bool(
+            sol.success and replay_tol_ok(sol.objective, rep[0]) and rep[1] <= FEASIBILITY_TOL
+        )
+
+    feasible = [r for r in runs if r[2][1] <= FEASIBILITY_TOL and np.isfinite(r[2][0])] or runs
+    _, best, (j_best, worst) = max(feasible, key=lambda r: sign * r[2][0])
+    ok = any(good(s, rep) and rel_gap(rep[0], j_best) <= RESTART_RTOL for _, s, rep in runs)
+    notes = [
+        f"{n}: {s.status}, J = {rep[0]:.10g}, {s.iterations} it, {s.wall_time:.2f} s"
+        for n, s, rep in runs
+    ]
+    if len(runs) > 1:
+        notes.append(f"cross-check gap {rel_gap(runs[0][2][0], runs[1][2][0]):.1e}")
+    return {
+        "objective": j_best,
+        "controls": np.asarray(best.u, dtype=float),
+        "solver_objective": float(best.objective),
+        "success": ok,
+        "worst": worst,
+        "notes": "; ".join(notes),
+    }
+
+
+def _episode_optimum(seed: int, solved: tuple[dict, str]) -> EpisodeOptimum:
+    r, values = solved
+    verdict = "certified" if r["success"] else "NOT certified"
+    return EpisodeOptimum(
+        seed,
+        r["objective"],
+        r["controls"].copy(),
+        r["solver_objective"],
+        r["success"],
+        f"{verdict}: {r['notes']}; {values}; replay: largest violation {r['worst']:.1e}",
+    )
 
 
 # ---- the outcome of one solve, before the verdict ------------------------------------------------

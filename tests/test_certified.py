@@ -186,6 +186,10 @@ def test_episode_optima_solve_each_episodes_own_signal():
     for r in refs.values():
         assert r.success, r.message
         assert r.objective == pytest.approx(r.solver_objective, rel=1e-6, abs=1e-15)
+        # cross-checked: the NLP from the optimum's controls with 10 % noise ends there again
+        assert r.message.startswith("certified: main: Solve"), r.message
+        gap = float(r.message.split("cross-check gap ")[1].split(";")[0])
+        assert gap <= 1e-5, r.message
     assert not np.allclose(refs[0].controls, refs[1].controls)
 
 
