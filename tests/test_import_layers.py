@@ -37,14 +37,25 @@ def _lint(cwd: Path) -> subprocess.CompletedProcess[str]:
     )
 
 
+CONTRACTS = (
+    "Layers: leaderboards > baselines > ocp_envs",
+    "Solve paths: certified > plants > solve_path",
+    "No import cycles in leaderboards",
+    "No import cycles in baselines",
+)
+
+
+def _verdicts(out: subprocess.CompletedProcess[str], broken: set[str]) -> None:
+    """Every contract of :data:`CONTRACTS` is reported kept, except ``broken``."""
+    for c in CONTRACTS:
+        assert f"{c} {'BROKEN' if c in broken else 'KEPT'}" in out.stdout, out.stdout
+    assert f"Contracts: {len(CONTRACTS) - len(broken)} kept, {len(broken)} broken." in out.stdout
+
+
 def test_the_checkout_keeps_the_layers_contract():
     out = _lint(ROOT)
     assert out.returncode == 0, out.stdout + out.stderr
-    assert "Layers: leaderboards > baselines > ocp_envs KEPT" in out.stdout
-    assert "Solve paths: certified > plants > solve_path KEPT" in out.stdout
-    assert "No import cycles in leaderboards KEPT" in out.stdout
-    assert "No import cycles in baselines KEPT" in out.stdout
-    assert "Contracts: 4 kept, 0 broken." in out.stdout
+    _verdicts(out, set())
 
 
 def _copy_of_the_sources(dst: Path) -> None:
@@ -121,11 +132,8 @@ def test_a_plant_importing_the_certifier_breaks_the_solve_path_contract(
     name, line = _plant(tmp_path, module, statement)
     out = _lint(tmp_path)
     assert out.returncode == 1, out.stdout + out.stderr
-    assert "Layers: leaderboards > baselines > ocp_envs KEPT" in out.stdout
-    assert "Solve paths: certified > plants > solve_path BROKEN" in out.stdout
     # and it closes an import cycle in baselines (the certifier imports the plants)
-    assert "No import cycles in baselines BROKEN" in out.stdout
-    assert "Contracts: 2 kept, 2 broken." in out.stdout
+    _verdicts(out, {CONTRACTS[1], CONTRACTS[3]})
     assert message in out.stdout
     planted = f"{name} -> {imported} (l.{line})"
     assert planted in out.stdout, out.stdout
@@ -170,9 +178,7 @@ def test_a_lazy_import_cycle_breaks_the_acyclic_contract(
     _plant(tmp_path, module, statement)
     out = _lint(tmp_path)
     assert out.returncode == 1, out.stdout + out.stderr
-    assert f"No import cycles in {contract} BROKEN" in out.stdout
-    assert "Layers: leaderboards > baselines > ocp_envs KEPT" in out.stdout
-    assert "Contracts: 3 kept, 1 broken." in out.stdout
+    _verdicts(out, {f"No import cycles in {contract}"})
     assert f"No cycles are allowed in {package}.\n" in out.stdout, out.stdout
     # the import it would remove is one of the cycle's two, in whichever direction it picks
     a, b = cycle
