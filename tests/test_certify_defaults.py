@@ -1,13 +1,13 @@
 """The registered defaults of every env are the configuration the leaderboard scores, and they
 certify within the default time limit.
 
-- (a) ``ocp-envs solve ID`` with no arguments, in a subprocess with an empty ``OCP_ENVS_CACHE``
-  (every NLP built and every C library compiled, as a user's first call), exits 0 with
-  ``status: certified`` within ``DEFAULT_TIME_LIMIT`` (120 s), and the J* it prints is the
-  registry's ``certified`` value where the id has one;
+- (a) ``ocp-envs solve ID`` with no arguments exits 0 with ``status: certified`` and the J*
+  of (b), which is the registry's ``certified`` value where the id has one; on the batch
+  reactor from an empty ``OCP_ENVS_CACHE`` (every NLP built, as a user's first call) within
+  ``DEFAULT_TIME_LIMIT`` (120 s), on the other ids reading the solve of (b);
 - (b) ``baselines.certified.certified_reference(ID, time_limit=None)`` at the defaults, in a
-  subprocess with its own empty cache and a generous timeout (600 s), is certified, with the
-  registry's value;
+  subprocess with its own empty cache and a generous timeout (600 s), is certified within
+  ``DEFAULT_TIME_LIMIT`` of wall time, with the registry's value;
 - (c) no suite scores an id under nominal arguments other than its registered ones: a suite has
   no env arguments of its own; the sweep's plan asks for the nominal references of ``{}`` and
   its jobs play the nominal episodes on ``gym.make(id)``; ``evaluate_policy`` (``ocp-envs
@@ -18,9 +18,9 @@ Cost: measured on 2 cores (2026-12-25, the machine shared, load 3-4), an empty c
 (HydraulicRigSine10ms), 35.9 s (HydraulicRigSeismic), 44.7 s (ManutecR3MinEnergy), 26.6 s
 (ManutecR3MinTime), 50.3 s (ManutecR3Reach), 24.1 s (ManutecR3Obstacle), 40.2 s
 (TruckRideComfort) and 61.6 s (TruckRideComfort10ms): 5.2 minutes for all ten, and (a) and
-(b) each solve them, over the 4 minutes this module may take. (a) and (b) run the ids of
+(b) each solving them would take over the 4 minutes this module may take. (b) runs the ids of
 :data:`CHEAP` (every id whose defaults changed but the truck's 10 ms variant, and the batch
-reactor's generic path: 102 s together, 206 s for this module's (a) and (b)); the Manutec r3
+reactor's generic path: 102 s together), (a) reads their solves; the Manutec r3
 ids and
 ``TruckRideComfort10ms-v0`` certify in the leaderboard rows of ``benchmarks/solve_all.py``
 (BENCHMARKS.md), which time every id at its defaults against the same 2-minute target.
@@ -75,24 +75,38 @@ def _check_registered_value(env_id: str, j_star: float) -> None:
         assert j_star == pytest.approx(certified, rel=1e-9), (env_id, j_star, certified)
 
 
-@pytest.mark.parametrize("env_id", CHEAP)
-def test_ocp_envs_solve_certifies_the_defaults_within_the_default_time_limit(env_id, tmp_path):
+def _solve_cli(env_id: str, cache: Path) -> tuple[subprocess.CompletedProcess[str], float]:
     t0 = time.perf_counter()
     proc = subprocess.run(
         [*_cli(), "solve", env_id, "--quiet"],
         capture_output=True,
         text=True,
-        env=_env(tmp_path / "empty-cache"),
+        env=_env(cache),
         timeout=DEFAULT_TIME_LIMIT + 60,  # the child is killed at the limit plus its grace
     )
-    seconds = time.perf_counter() - t0
-    print(f"ocp-envs solve {env_id}: {seconds:.1f} s\n{proc.stdout}")
+    return proc, time.perf_counter() - t0
+
+
+def _check_cli(env_id: str, proc: subprocess.CompletedProcess[str]) -> float:
+    """``ocp-envs solve ID``'s output says certified, at the registered defaults; its J*."""
     assert proc.returncode == 0, (proc.stdout, proc.stderr[-2000:])
     lines = proc.stdout.splitlines()
     assert "status: certified" in lines, proc.stdout
     head = lines[0]
     assert head.startswith(f"{env_id} :"), head  # no arguments: the registered defaults
-    _check_registered_value(env_id, float(head.split("J* = ")[1].split(" ")[0]))
+    j_star = float(head.split("J* = ")[1].split(" ")[0])
+    _check_registered_value(env_id, j_star)
+    return j_star
+
+
+def test_ocp_envs_solve_certifies_from_an_empty_cache_within_the_default_time_limit(tmp_path):
+    """(a) on the batch reactor: the command line's own solve, from an empty cache (the other
+    ids' command line reads the solve of (b); the time limit's machinery is tested in
+    tests/test_certified.py)."""
+    env_id = "ocp_envs/BatchReactor-v0"
+    proc, seconds = _solve_cli(env_id, tmp_path / "empty-cache")
+    print(f"ocp-envs solve {env_id}: {seconds:.1f} s\n{proc.stdout}")
+    _check_cli(env_id, proc)
     assert seconds <= DEFAULT_TIME_LIMIT, seconds
 
 
@@ -108,11 +122,15 @@ print(json.dumps({"success": r.success, "status": r.status, "replayed": r.replay
 
 @pytest.mark.parametrize("env_id", CHEAP)
 def test_certified_reference_without_a_time_limit_certifies_the_defaults(env_id, tmp_path):
+    """(b), then (a) on its result: ``certified_reference(ID, time_limit=None)`` from an empty
+    cache certifies within the default time limit, and ``ocp-envs solve ID`` (no arguments)
+    reports that certified optimum, the same J*."""
+    cache = tmp_path / "empty-cache"
     proc = subprocess.run(
         [sys.executable, "-c", _REFERENCE, env_id],
         capture_output=True,
         text=True,
-        env=_env(tmp_path / "empty-cache"),
+        env=_env(cache),
         timeout=600,
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
@@ -120,7 +138,10 @@ def test_certified_reference_without_a_time_limit_certifies_the_defaults(env_id,
     print(f"certified_reference({env_id}): {ref}")
     assert ref["success"] and ref["status"] == "certified", ref
     assert ref["env_kwargs"] == {}
+    assert ref["seconds"] <= DEFAULT_TIME_LIMIT, ref  # it fits the command line's default
     _check_registered_value(env_id, ref["replayed"])
+    cli, _ = _solve_cli(env_id, cache)
+    assert _check_cli(env_id, cli) == pytest.approx(ref["replayed"], rel=1e-9)
 
 
 # ---- (c) the leaderboard scores gym.make(id) -----------------------------------------------
