@@ -6,7 +6,7 @@
   and the ratio truck / pendulum is taken per round. Both envs are made before the first round
   (the truck's step compiled to C then, from a fresh benchmark-local cache) and warmed up by one
   untimed round.
-- The optimum of one episode (``baselines.certified.episode_optima``: multiple shooting on the
+- The optimum of one episode (``baselines.solve_path.episode_optima``: multiple shooting on the
   env's own map, the episode's own road, seed 1000 of the default road, the env at
   ``--substeps`` RK4 substeps) for each ``--durations`` value, timed from nothing: the env made,
   the NLP built and compiled, solved and the optimum replayed in the env, each time from an

@@ -515,7 +515,7 @@ def _solve_episode(
 
 def certify_episode(req: SolveRequest) -> SolveRun:
     """The rig's solve path of :func:`baselines.certified.solve_reference` (a
-    :data:`~baselines.certified.PlantSolvePath`): :class:`EpisodeNLP` on the env's compiled
+    :data:`~baselines.solve_path.PlantSolvePath`): :class:`EpisodeNLP` on the env's compiled
     step, warm-started from a feedforward + feedback rollout, with as many iterations as fit
     in the clock's time limit (at most ``max_iter``, else the NLP's 60), cross-checked by the
     same NLP from a P-loop rollout."""

@@ -1,6 +1,6 @@
 """The leaderboard's reference of each Manutec r3 episode (:func:`episode_references`): the
 optimum with everything about the episode known (start, target, payload draw), replayed in the
-env. MinEnergy, Obstacle and Reach by :func:`baselines.certified.episode_optima`; MinTime by the
+env. MinEnergy, Obstacle and Reach by :func:`baselines.solve_path.episode_optima`; MinTime by the
 search for the fewest control steps that reach the target ball (:func:`min_time_controls`) on
 the parametric NLPs of :func:`~baselines.manutec_r3.planning.reference_transcription`, certified
 as every env's optimum is (:func:`baselines.certified.solve_reference`) through MinTime's own
@@ -268,9 +268,9 @@ def episode_references(
 ) -> dict[int, Any]:
     """The best open-loop controls of each episode ``reset(seed)`` of ``gym.make(env_id,
     **env_kwargs)`` with everything about it known (start, target, payload draw), as
-    :class:`baselines.certified.EpisodeOptimum` by seed.
+    :class:`baselines.solve_path.EpisodeOptimum` by seed.
 
-    MinEnergy, Obstacle, Reach: :func:`baselines.certified.episode_optima`, multiple shooting on
+    MinEnergy, Obstacle, Reach: :func:`baselines.solve_path.episode_optima`, multiple shooting on
     the env's own map (the closed form by the RK4 that equals MuJoCo's), the certified number of
     ``ocp-envs solve``. MinTime (the episode ends at the target): the optimum is computed on the
     Pinocchio model (the MuJoCo robot to 1e-13) with the payload
@@ -349,7 +349,7 @@ def episode_references(
 
 def certify_min_time(req: SolveRequest) -> SolveRun:
     """MinTime's solve path of :func:`baselines.certified.solve_reference` (a
-    :data:`~baselines.certified.PlantSolvePath`): the fewest steps to the target ball
+    :data:`~baselines.solve_path.PlantSolvePath`): the fewest steps to the target ball
     (:func:`episode_references`), cross-checked by its K-step NLP again; a reference whose
     ``K - 1`` certificate (:func:`min_time_certificate`) does not hold is not certified (the
     certificate is then the failed check). ``max_iter`` is applied by the monitor ``mon``."""

@@ -17,7 +17,7 @@ All follow the policy interface of the leaderboard (``name``, ``reset(seed)``,
   :func:`build_skyhook`, :func:`build_preview_lqr`, :func:`build_preview_nmpc` (each ``(env) ->
   policy``).
 
-The per-episode optimum is the generic :func:`baselines.certified.episode_optima`.
+The per-episode optimum is the generic :func:`baselines.solve_path.episode_optima`.
 """
 
 from baselines.truck.builders import (

@@ -196,7 +196,7 @@ def certified_references(env_id: str, env_kwargs: dict[str, Any], seeds: Sequenc
     episode is alike (default arguments, no per-episode scenario and no signals: a signal may
     be drawn per episode, a random road); otherwise (the robustness split, per-episode
     scenarios or signals) the optimum of each episode, multiple shooting on the env's
-    map from its initial state and parameters (:func:`baselines.certified.episode_optima`)."""
+    map from its initial state and parameters (:func:`baselines.solve_path.episode_optima`)."""
     from dataclasses import asdict
 
     import gymnasium as gym
