@@ -29,7 +29,7 @@ import numbers
 import re
 import sys
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -333,6 +333,28 @@ def _runner(
     return ThreadRunner(adapter, step_time_limit) if step_time_limit is not None else adapter
 
 
+def _stored_episodes(
+    store: ResultsStore | None, env_id: str, splits: Sequence[str]
+) -> dict[str, Any] | None:
+    """The reference record of ``env_id`` in ``store``'s sweep, where it names its scored
+    episodes (``"seeds"``, written since the replacement rule) and has ``J*`` for every seed
+    of each of ``splits``; ``None`` otherwise (the references are then solved)."""
+    if store is None:
+        return None
+    record = store.references().get(env_id)
+    if not record or not record.get("seeds"):
+        return None
+    seeds = {str(int(s)) for s in record["seeds"]}
+    for split in splits:
+        have = {str(k) for k in (record.get(split) or {})}
+        if not seeds <= have:
+            return None
+    return {
+        **record,
+        **{sp: {k: v for k, v in record[sp].items() if str(k) in seeds} for sp in splits},
+    }
+
+
 def evaluate_policy(
     policy: Any,
     env_id: str,
@@ -429,13 +451,21 @@ def evaluate_policy(
         prov = {**provenance_of(policy), **prov}
     out = Evaluation(name, env_id, provenance=prov)
     # the sweep's episodes: an episode whose reference is not certified is replaced by the
-    # suite's rule (leaderboards.suites.scored_episodes), the same seeds the sweep scores
-    chosen = scored_episodes(env_id, seeds, robust=split in ("robust", "both"))
-    seeds = chosen.seeds
-    for split_name, _ in splits:
-        refs = chosen.nominal if split_name == "nominal" else chosen.robust
-        out.references[split_name] = {int(s): float(r.objective) for s, r in refs.items()}
-        out.reference_summary[split_name] = chosen.summary
+    # suite's rule (leaderboards.suites.scored_episodes), the same seeds the sweep scores; a
+    # store's sweep has them in its reference record (read, not solved again)
+    record = _stored_episodes(store, env_id, [n for n, _ in splits]) if episodes is None else None
+    if record is not None:
+        seeds = tuple(int(s) for s in record["seeds"])
+        for split_name, _ in splits:
+            out.references[split_name] = {int(s): float(j) for s, j in record[split_name].items()}
+            out.reference_summary[split_name] = record
+    else:
+        chosen = scored_episodes(env_id, seeds, robust=split in ("robust", "both"))
+        seeds = chosen.seeds
+        for split_name, _ in splits:
+            refs = chosen.nominal if split_name == "nominal" else chosen.robust
+            out.references[split_name] = {int(s): float(r.objective) for s, r in refs.items()}
+            out.reference_summary[split_name] = chosen.summary
     for split_name, kwargs in splits:
         env = gym.make(env_id, **kwargs)
         runner = None
