@@ -199,6 +199,15 @@ def episode_optima(
         env.close()
 
 
+def confirmed(runs: Sequence[tuple[bool, float]], best: float) -> bool:
+    """The per-episode certification rule (:func:`episode_optima`, the rig's
+    ``episode_references``): of ``runs`` as ``(good, objective)`` (good: converged, replayed to
+    its solver's objective, feasible), one good run ends within :data:`RESTART_RTOL` of the
+    best objective found; a run that ends worse is another local optimum or an unfinished
+    solve and does not refute it."""
+    return any(good and rel_gap(j, best) <= RESTART_RTOL for good, j in runs)
+
+
 def _replayed(env: gym.Env, sol: OCPSolution, seed: int) -> tuple[float, float]:
     """``(objective, largest violation)`` of ``sol``'s controls replayed from ``reset(seed)``."""
     run = rollout(env, np.asarray(sol.u, dtype=float), seed)
@@ -215,7 +224,7 @@ def _judge_runs(runs: list[tuple[str, OCPSolution, tuple[float, float]]], sign: 
 
     feasible = [r for r in runs if r[2][1] <= FEASIBILITY_TOL and np.isfinite(r[2][0])] or runs
     _, best, (j_best, worst) = max(feasible, key=lambda r: sign * r[2][0])
-    ok = any(good(s, rep) and rel_gap(rep[0], j_best) <= RESTART_RTOL for _, s, rep in runs)
+    ok = confirmed([(good(s, rep), rep[0]) for _, s, rep in runs], j_best)
     notes = [
         f"{n}: {s.status}, J = {rep[0]:.10g}, {s.iterations} it, {s.wall_time:.2f} s"
         for n, s, rep in runs

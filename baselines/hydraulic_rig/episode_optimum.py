@@ -34,6 +34,7 @@ from baselines.solve_path import (
     EpisodeOptimum,
     SolveRequest,
     SolveRun,
+    confirmed,
     ipopt_converged,
     register_solve_path,
     rel_gap,
@@ -460,10 +461,7 @@ def _judge(seed: int, runs: list[tuple[str, dict[str, Any]]]) -> EpisodeOptimum:
         parts.append(note)
     _, best = min(runs, key=lambda r: r[1]["replayed"])
     lowest = best["replayed"]
-    ok = any(
-        s["success"] and s["agrees"] and rel_gap(s["replayed"], lowest) <= RESTART_RTOL
-        for _, s in runs
-    )
+    ok = confirmed([(s["success"] and s["agrees"], s["replayed"]) for _, s in runs], lowest)
     # the cross-check: its last start (an earlier one met undefined derivatives)
     if len(runs) > 1:
         gap = rel_gap(max(runs[0][1]["replayed"], runs[-1][1]["replayed"]), best["replayed"])
